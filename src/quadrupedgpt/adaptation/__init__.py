@@ -1,0 +1,1 @@
+"""Location-Simulation-Selection (LSS) and its baselines."""

@@ -1,0 +1,83 @@
+"""The one command-line entry point: ``quadrupedgpt <command> ...``.
+
+Each command lives in its own module that exposes ``add_arguments(parser)`` and ``run(args) -> int``.
+The registries below map a command name to that module; modules are imported only when their command
+runs, so ``quadrupedgpt --help`` stays fast and a missing optional dependency only affects its command.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import logging
+import sys
+
+from quadrupedgpt.errors import QuadrupedGPTError
+
+# name -> (module, one-line help)
+COMMANDS: dict[str, tuple[str, str]] = {
+    "walk": ("quadrupedgpt.locomotion.walk_cli", "walk the simulated Go2 on a terrain (optionally write a video)"),
+    "run": ("quadrupedgpt.demo", "the main job: run the demo task in simulation on the embedded defaults"),
+}
+
+# quadrupedgpt bench <name>
+BENCHMARKS: dict[str, tuple[str, str]] = {
+    "locomotion": ("quadrupedgpt.bench.locomotion", "the four locomotion metrics on the benchmark terrains"),
+    "speed": ("quadrupedgpt.bench.speed", "simulation + controller speed against raw mj_step and real time"),
+}
+
+
+def _add_module_parser(sub: argparse._SubParsersAction, name: str, module: str, help_: str) -> None:
+    p = sub.add_parser(name, help=help_, description=help_)
+    mod = importlib.import_module(module)
+    mod.add_arguments(p)
+    p.set_defaults(_run=mod.run)
+
+
+def build_parser(argv: list[str]) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="quadrupedgpt", description=__doc__.splitlines()[0])
+    parser.add_argument("-v", "--verbose", action="store_true", help="debug logging")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    # Import only the module of the command being run (help lists every command).
+    wanted = next((a for a in argv if not a.startswith("-")), None)
+    for name, (module, help_) in COMMANDS.items():
+        if name == wanted:
+            _add_module_parser(sub, name, module, help_)
+        else:
+            sub.add_parser(name, help=help_)
+    bench = sub.add_parser("bench", help="run a benchmark and write its results under benchmarks/")
+    bench_sub = bench.add_subparsers(dest="benchmark", metavar="BENCHMARK")
+    wanted_bench = None
+    if wanted == "bench":
+        rest = argv[argv.index("bench") + 1:]
+        wanted_bench = next((a for a in rest if not a.startswith("-")), None)
+    for name, (module, help_) in BENCHMARKS.items():
+        if name == wanted_bench:
+            _add_module_parser(bench_sub, name, module, help_)
+        else:
+            bench_sub.add_parser(name, help=help_)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(argv)
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO,
+                        format="%(levelname)s %(name)s: %(message)s")
+    run = getattr(args, "_run", None)
+    if run is None:
+        parser.print_help()
+        return 2
+    try:
+        return int(run(args) or 0)
+    except QuadrupedGPTError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

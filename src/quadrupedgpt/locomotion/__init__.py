@@ -1,0 +1,1 @@
+"""Locomotion: gait scheduler, controllers, rewards and the episode runner."""

@@ -1,0 +1,1 @@
+"""Perception: the camera model, segmenters and depth projection."""

@@ -1,0 +1,1 @@
+"""Planning: cost maps, fast marching, frontier exploration and the navigator."""

@@ -1,0 +1,1 @@
+"""Reasoning: the Reasoner protocol, an OpenAI-compatible LMM client, the offline reasoner, prompts."""

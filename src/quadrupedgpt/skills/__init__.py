@@ -1,0 +1,1 @@
+"""The skill registry and the built-in skills."""
