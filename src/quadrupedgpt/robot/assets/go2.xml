@@ -32,7 +32,7 @@
       <default class="collision">
         <geom group="3" rgba="0.5 0.5 0.5 0"/>
         <default class="foot">
-          <geom type="sphere" size="0.022" pos="-0.002 0 -0.213" priority="1" solimp="0.015 1 0.031"
+          <geom type="sphere" size="0.022" pos="-0.002 0 -0.213" priority="1"
                 condim="3" friction="0.8 0.02 0.01" rgba="0.1 0.1 0.1 1" group="2"/>
         </default>
       </default>

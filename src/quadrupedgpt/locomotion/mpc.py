@@ -1,0 +1,136 @@
+"""Convex MPC on a single-rigid-body model (after Di Carlo et al. 2018, MIT Cheetah 3).
+
+State x = [Θ, p, ω, v] ∈ R¹² (roll-pitch-yaw, CoM position, world angular velocity, CoM velocity);
+inputs u_k = ground reaction forces of the four feet (R¹²). With the yaw-only approximation
+
+    Θ̇ = R_z(ψ)ᵀ ω,   ṗ = v,   ω̇ = I_w⁻¹ Σ r_i × f_i,   v̇ = Σ f_i / m − g,
+
+discretised by forward Euler with step Δt over a horizon of N steps, the trajectory is affine in the
+stacked forces, X = A_qp x₀ + B_qp U + D_qp, and the QP
+
+    min_U (X − X_ref)ᵀ L (X − X_ref) + α‖U‖²   s.t. |f_x|, |f_y| ≤ μ f_z,  f_min ≤ f_z ≤ f_max
+
+is solved with proxsuite's dense solver. Forces of feet planned to swing are removed from the problem.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import proxsuite
+
+GRAVITY = 9.81
+
+
+def skew(v: np.ndarray) -> np.ndarray:
+    return np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+
+
+@dataclass(frozen=True)
+class MPCConfig:
+    horizon: int = 10
+    dt_s: float = 0.025
+    mu: float = 0.6
+    f_min_n: float = 2.0
+    f_max_n: float = 250.0
+    # weights on [roll, pitch, yaw, x, y, z, wx, wy, wz, vx, vy, vz]
+    q_weights: tuple[float, ...] = (60, 60, 10, 1, 1, 200, 0.5, 0.5, 1.0, 4, 4, 2)
+    force_weight: float = 1e-5
+
+
+@dataclass
+class SRBModel:
+    """Mass (kg) and body-frame inertia (kg m²) of the single rigid body."""
+
+    mass_kg: float
+    inertia_body: np.ndarray = field(default_factory=lambda: np.diag([0.07, 0.26, 0.28]))
+
+
+class ConvexMPC:
+    """Solves the ground reaction forces for the current step. Stateless between calls except for
+    cached constant matrices."""
+
+    def __init__(self, model: SRBModel, config: MPCConfig = MPCConfig()):
+        self.model = model
+        self.cfg = config
+        n = config.horizon
+        self._Q = np.tile(np.asarray(config.q_weights, dtype=float), n)
+        mu = config.mu
+        # friction pyramid rows for one foot: [fx, fy, fz]
+        self._fric = np.array([[1, 0, -mu], [-1, 0, -mu], [0, 1, -mu], [0, -1, -mu]], dtype=float)
+        self.last_forces = np.zeros((4, 3))
+        self.failures = 0
+
+    def _dynamics(self, yaw: float, r_feet: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Discrete A (12x12) and B (12x12) for foot positions ``r_feet`` (4, 3) relative to the CoM."""
+        dt, m = self.cfg.dt_s, self.model.mass_kg
+        c, s = np.cos(yaw), np.sin(yaw)
+        Rz = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+        A = np.eye(12)
+        A[0:3, 6:9] = Rz.T * dt
+        A[3:6, 9:12] = np.eye(3) * dt
+        I_inv = np.linalg.inv(Rz @ self.model.inertia_body @ Rz.T)
+        B = np.zeros((12, 12))
+        for i in range(4):
+            B[6:9, 3 * i:3 * i + 3] = I_inv @ skew(r_feet[i]) * dt
+            B[9:12, 3 * i:3 * i + 3] = np.eye(3) * (dt / m)
+        return A, B
+
+    def solve(self, x0: np.ndarray, x_ref: np.ndarray, r_feet: np.ndarray,
+              contact: np.ndarray) -> np.ndarray:
+        """Forces (4, 3) in the world frame to apply now.
+
+        x0: (12,) current state; x_ref: (N, 12) reference for steps 1..N; r_feet: (N, 4, 3) foot
+        positions relative to the CoM at each step (or (4, 3) held over the horizon); contact: (N, 4)
+        planned stance of each foot at each step.
+        """
+        cfg = self.cfg
+        n = cfg.horizon
+        contact = np.asarray(contact, dtype=bool)
+        if not contact.any():
+            self.last_forces = np.zeros((4, 3))
+            return self.last_forces
+        r_feet = np.broadcast_to(r_feet, (n, 4, 3))
+        A, _ = self._dynamics(x0[2], r_feet[0])
+        Apow = np.empty((n + 1, 12, 12))
+        Apow[0] = np.eye(12)
+        for k in range(1, n + 1):
+            Apow[k] = A @ Apow[k - 1]
+        d = np.zeros(12)
+        d[11] = -GRAVITY * cfg.dt_s
+        # X_k (k = 1..N) = A^k x0 + sum_{j<k} A^(k-1-j) (B_j u_j + d)
+        free = np.einsum("kab,b->ka", Apow[1:], x0)
+        drift = np.cumsum(np.einsum("kab,b->ka", Apow[:n], d), axis=0)
+        Bs = np.stack([self._dynamics(x0[2], r_feet[j])[1] for j in range(n)])  # (n, 12, 12)
+        cols = np.flatnonzero(contact.reshape(-1))          # active (step, foot) pairs
+        steps, feet = np.divmod(cols, 4)
+        nv = 3 * len(cols)
+        Bqp = np.zeros((n, 12, nv))
+        for c, (j, i) in enumerate(zip(steps, feet)):
+            blk = np.einsum("kab,bc->kac", Apow[: n - j], Bs[j][:, 3 * i:3 * i + 3])
+            Bqp[j:, :, 3 * c:3 * c + 3] = blk
+        Bqp = Bqp.reshape(12 * n, nv)
+        err = (free + drift - x_ref).reshape(-1)
+        BtL = Bqp.T * self._Q
+        H = 2 * (BtL @ Bqp + cfg.force_weight * np.eye(nv))
+        g = 2 * BtL @ err
+        C = np.kron(np.eye(len(cols)), self._fric)
+        lo = np.tile([-cfg.mu * cfg.f_max_n, -cfg.mu * cfg.f_max_n, cfg.f_min_n], len(cols))
+        hi = np.tile([cfg.mu * cfg.f_max_n, cfg.mu * cfg.f_max_n, cfg.f_max_n], len(cols))
+        qp = proxsuite.proxqp.dense.QP(nv, 0, C.shape[0], True)
+        qp.settings.eps_abs = 1e-4
+        qp.settings.verbose = False
+        qp.init(H, g, None, None, C, np.full(C.shape[0], -1e4), np.zeros(C.shape[0]), lo, hi)
+        qp.solve()
+        u = qp.results.x
+        if qp.results.info.status != proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED or not np.all(np.isfinite(u)):
+            # keep the last good forces for the feet that still stand rather than act on garbage
+            self.failures += 1
+            return self.last_forces * contact[0][:, None]
+        forces = np.zeros((4, 3))
+        for c, (j, i) in enumerate(zip(steps, feet)):
+            if j == 0:
+                forces[i] = u[3 * c:3 * c + 3]
+        self.last_forces = forces
+        return forces

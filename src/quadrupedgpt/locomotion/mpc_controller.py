@@ -1,0 +1,172 @@
+"""The default, model-based locomotion controller: gait clock + convex MPC stance forces + swing PD.
+
+Per physics step (200 Hz):
+  * the gait clock (frequency f, gait offsets θ) says which feet stand and which swing;
+  * every ``mpc_period_steps`` the convex MPC (:mod:`.mpc`) plans ground reaction forces that track the
+    commanded base velocity, the body height h_z above the estimated ground plane and the body pitch φ
+    (relative to that plane; positive is nose down);
+  * stance legs apply τ = −Jᵀ f; swing legs follow the swing trajectory (apex h_f) towards a Raibert
+    foothold placed at the stance width s_y with Cartesian PD, τ = Jᵀ (K_p e + K_d ė).
+
+Body heights outside what the Go2's legs can hold while walking are clipped to
+[MIN_BODY_HEIGHT_M, MAX_BODY_HEIGHT_M] with a warning.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from quadrupedgpt.behavior import BehaviorParams
+from quadrupedgpt.locomotion.controller import VelocityCommand
+from quadrupedgpt.locomotion.gait import GaitClock, desired_contact
+from quadrupedgpt.locomotion.mpc import ConvexMPC, MPCConfig, SRBModel
+from quadrupedgpt.locomotion.swing import raibert_foothold, swing_reference
+from quadrupedgpt.locomotion.terrain_estimate import GroundPlane
+from quadrupedgpt.robot import go2
+from quadrupedgpt.robot.base import RobotState
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class MPCControllerConfig:
+    physics_dt_s: float = 0.005
+    mpc_period_steps: int = 4
+    mpc: MPCConfig = field(default_factory=MPCConfig)
+    swing_kp: tuple[float, float, float] = (700.0, 700.0, 900.0)
+    swing_kd: tuple[float, float, float] = (25.0, 25.0, 25.0)
+    stance_kd: float = 0.0
+    foothold_gain: float = 0.08
+    terrain_pitch_gain: float = 1.0
+
+
+class MPCController:
+    """Model-based controller implementing :class:`~quadrupedgpt.locomotion.controller.Controller`."""
+
+    def __init__(self, config: MPCControllerConfig = MPCControllerConfig()):
+        self.cfg = config
+        self.mpc = ConvexMPC(SRBModel(go2.TOTAL_MASS_KG, go2.INERTIA_BODY.copy()), config.mpc)
+        self.clock = GaitClock()
+        self._warned: set[str] = set()
+        self._kp = np.diag(config.swing_kp)
+        self._kd = np.diag(config.swing_kd)
+
+    # -- Controller protocol ---------------------------------------------------------------------
+    def reset(self, state: RobotState, params: BehaviorParams) -> None:
+        self.clock = GaitClock(params.gait, params.step_freq_hz, phase=0.0)
+        ground = state.foot_pos - np.array([0, 0, go2.FOOT_RADIUS_M])
+        self.plane = GroundPlane(ground)
+        self.swing_start = state.foot_pos.copy()
+        self.prev_stance = np.ones(4, dtype=bool)
+        self._awaiting_touchdown = np.zeros(4, dtype=bool)
+        self.forces = np.zeros((4, 3))
+        self._steps = 0
+        self.foot_target = state.foot_pos.copy()
+
+    def desired_contact(self) -> np.ndarray:
+        return desired_contact(self.clock.foot_phases())
+
+    def compute(self, state: RobotState, command: VelocityCommand, params: BehaviorParams) -> np.ndarray:
+        cfg = self.cfg
+        self.clock.gait, self.clock.freq_hz = params.gait, params.step_freq_hz
+        height = self._reachable_height(params.body_height_m)
+        stance = self.clock.in_stance()
+        contact = state.foot_contact
+        for leg in range(4):
+            if not stance[leg] and self.prev_stance[leg]:
+                self.swing_start[leg] = state.foot_pos[leg]
+                self._awaiting_touchdown[leg] = True
+            # the ground estimate takes a foot's position at its first real contact after a swing
+            if self._awaiting_touchdown[leg] and contact[leg] and (stance[leg] or
+                                                                  self.clock.swing_progress()[leg] > 0.5):
+                self.plane.touchdown(leg, state.foot_pos[leg] - [0, 0, go2.FOOT_RADIUS_M])
+                self._awaiting_touchdown[leg] = False
+        self.prev_stance = stance
+
+        yaw = float(state.rpy[2])
+        c, s = np.cos(yaw), np.sin(yaw)
+        v_cmd_w = np.array([c * command.vx - s * command.vy, s * command.vx + c * command.vy])
+        footholds = self._footholds(state, command, params, v_cmd_w, height, yaw)
+        if self._steps % cfg.mpc_period_steps == 0:
+            self.forces = self._solve_mpc(state, command, params, v_cmd_w, height, footholds)
+        self._steps += 1
+
+        tau = np.zeros(12)
+        progress = self.clock.swing_progress()
+        t_swing = self.clock.swing_duration_s
+        for leg in range(4):
+            J = state.foot_jac[leg]
+            sl = slice(3 * leg, 3 * leg + 3)
+            if stance[leg]:
+                tau[sl] = -J.T @ self.forces[leg] - cfg.stance_kd * (J.T @ state.foot_vel[leg])
+            else:
+                pf = np.array([footholds[leg, 0], footholds[leg, 1],
+                               self.plane.height(*footholds[leg]) + go2.FOOT_RADIUS_M])
+                p_des, v_des = swing_reference(self.swing_start[leg], pf, progress[leg], t_swing,
+                                               params.swing_height_m)
+                self.foot_target[leg] = p_des
+                f = self._kp @ (p_des - state.foot_pos[leg]) + self._kd @ (v_des - state.foot_vel[leg])
+                tau[sl] = J.T @ f
+        self.clock.advance(cfg.physics_dt_s)
+        return tau
+
+    # -- pieces ----------------------------------------------------------------------------------
+    def _reachable_height(self, h: float) -> float:
+        clipped = float(np.clip(h, go2.MIN_BODY_HEIGHT_M, go2.MAX_BODY_HEIGHT_M))
+        if clipped != h and f"h{h}" not in self._warned:
+            self._warned.add(f"h{h}")
+            log.warning("body height %.3f m is outside what the Go2's legs can hold while walking "
+                        "(%.2f..%.2f m); using %.3f m", h, go2.MIN_BODY_HEIGHT_M, go2.MAX_BODY_HEIGHT_M,
+                        clipped)
+        return clipped
+
+    def _footholds(self, state: RobotState, command: VelocityCommand, params: BehaviorParams,
+                   v_cmd_w: np.ndarray, height: float, yaw: float) -> np.ndarray:
+        """(4, 2) world xy touch-down targets of each foot's next (or current) swing."""
+        c, s = np.cos(yaw), np.sin(yaw)
+        Rz = np.array([[c, -s], [s, c]])
+        nominal = np.column_stack([go2.HIP_OFFSETS[:, 0], go2.LEG_SIDE * params.stance_width_m / 2])
+        t_left = (1.0 - self.clock.swing_progress()) * self.clock.swing_duration_s
+        out = np.empty((4, 2))
+        v_xy = state.base_lin_vel[:2]
+        for leg in range(4):
+            yaw_td = command.wz * t_left[leg]
+            cy, sy = np.cos(yaw_td), np.sin(yaw_td)
+            rot_td = Rz @ np.array([[cy, -sy], [sy, cy]])
+            hip_td = state.base_pos[:2] + rot_td @ nominal[leg] + v_cmd_w * t_left[leg]
+            out[leg] = raibert_foothold(hip_td, v_xy, v_cmd_w, command.wz, self.clock.stance_duration_s,
+                                        height, self.cfg.foothold_gain)
+        return out
+
+    def _solve_mpc(self, state: RobotState, command: VelocityCommand, params: BehaviorParams,
+                   v_cmd_w: np.ndarray, height: float, footholds: np.ndarray) -> np.ndarray:
+        mcfg = self.cfg.mpc
+        n, dt = mcfg.horizon, mcfg.dt_s
+        R = state.base_rot
+        com = state.base_pos + R @ go2.COM_OFFSET_BODY
+        rpy = state.rpy
+        x0 = np.concatenate([rpy, com, R @ state.base_ang_vel, state.base_lin_vel])
+        k = np.arange(1, n + 1)[:, None]
+        pitch_t, roll_t = self.plane.pitch_roll(rpy[2])
+        g = self.cfg.terrain_pitch_gain
+        xref = np.zeros((n, 12))
+        xref[:, 0] = g * roll_t
+        xref[:, 1] = params.body_pitch_rad + g * pitch_t
+        xref[:, 2] = rpy[2] + command.wz * k[:, 0] * dt
+        xref[:, 3:5] = com[:2] + v_cmd_w * k * dt
+        ground = np.array([self.plane.height(x, y) for x, y in xref[:, 3:5]])
+        xref[:, 5] = ground + height + go2.COM_OFFSET_BODY[2]
+        xref[:, 8] = command.wz
+        xref[:, 9:11] = v_cmd_w
+        schedule = self.clock.contact_schedule(n, dt)
+        # foot positions over the horizon: stance feet stay, swinging feet land on their footholds
+        feet = np.broadcast_to(state.foot_pos, (n, 4, 3)).copy()
+        for leg in range(4):
+            td = np.array([*footholds[leg], self.plane.height(*footholds[leg])])
+            landed = np.cumsum(~schedule[:, leg]) > 0 if schedule[0, leg] else np.ones(n, bool)
+            feet[landed & schedule[:, leg], leg] = td
+        r_feet = feet - xref[:, None, 3:6]
+        return self.mpc.solve(x0, xref, r_feet, schedule)

@@ -1,0 +1,68 @@
+"""Kinematic and inertial facts of the Unitree Go2, and analytic leg kinematics.
+
+Numbers are those of the published Go2 model (checked against the MuJoCo model in the tests).
+Leg frame: origin at the hip (abduction) joint, axes parallel to the base frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from quadrupedgpt.robot.base import LEGS
+
+HIP_OFFSETS = np.array([[0.1934, 0.0465, 0.0], [0.1934, -0.0465, 0.0],
+                        [-0.1934, 0.0465, 0.0], [-0.1934, -0.0465, 0.0]])
+LEG_SIDE = np.array([1.0, -1.0, 1.0, -1.0])  # +1 left legs, -1 right legs
+THIGH_OFFSET_M = 0.0955   # lateral offset from the abduction axis to the thigh
+THIGH_LENGTH_M = 0.213
+CALF_LENGTH_M = 0.213     # knee to foot centre (foot sphere at -0.213 with x = -0.002)
+FOOT_RADIUS_M = 0.022
+TOTAL_MASS_KG = 15.206408
+# Base-frame CoM of the whole robot and its composite inertia about the CoM, at the home pose.
+COM_OFFSET_BODY = np.array([-0.0022, 0.0, -0.0214])
+INERTIA_BODY = np.diag([0.170, 0.484, 0.535])
+# Reachable base heights (m above the ground under it) for walking with some reserve in the legs.
+MIN_BODY_HEIGHT_M = 0.14
+MAX_BODY_HEIGHT_M = 0.36
+
+
+@dataclass(frozen=True)
+class LegIK:
+    """Closed-form inverse kinematics of one Go2 leg (foot centre position in the leg frame)."""
+
+    side: float
+
+    def solve(self, p: np.ndarray) -> np.ndarray:
+        """Joint angles (hip, thigh, calf) that place the foot centre at ``p`` (leg frame, m).
+        Points out of reach are pulled onto the workspace boundary."""
+        x, y, z = p
+        l0 = self.side * THIGH_OFFSET_M
+        r_yz = np.hypot(y, z)
+        r_yz = max(r_yz, abs(l0) + 1e-6)
+        d = np.sqrt(max(r_yz ** 2 - l0 ** 2, 1e-12))     # length of the leg in the sagittal plane
+        # rotate (l0, -d) onto (y, z) about the x axis
+        hip = np.arctan2(y, -z) - np.arctan2(l0, d)
+        L = np.hypot(x, d)
+        L = np.clip(L, 1e-4, THIGH_LENGTH_M + CALF_LENGTH_M - 1e-4)
+        cos_k = (L ** 2 - THIGH_LENGTH_M ** 2 - CALF_LENGTH_M ** 2) / (2 * THIGH_LENGTH_M * CALF_LENGTH_M)
+        knee = -np.arccos(np.clip(cos_k, -1.0, 1.0))
+        alpha = np.arctan2(-x, d)
+        beta = np.arctan2(CALF_LENGTH_M * np.sin(-knee), THIGH_LENGTH_M + CALF_LENGTH_M * np.cos(-knee))
+        thigh = alpha + beta
+        return np.array([hip, thigh, knee])
+
+
+def leg_ik(leg: int, p_leg: np.ndarray) -> np.ndarray:
+    return LegIK(LEG_SIDE[leg]).solve(np.asarray(p_leg, dtype=float))
+
+
+def standing_pose(body_height_m: float, stance_width_m: float = 2 * (0.0465 + THIGH_OFFSET_M)) -> np.ndarray:
+    """(12,) joint angles with the feet under the hips at ``stance_width_m`` apart, base at the height."""
+    q = np.empty(12)
+    for i, _ in enumerate(LEGS):
+        foot_body = np.array([HIP_OFFSETS[i, 0], LEG_SIDE[i] * stance_width_m / 2,
+                              -body_height_m + FOOT_RADIUS_M])
+        q[3 * i:3 * i + 3] = leg_ik(i, foot_body - HIP_OFFSETS[i])
+    return q
