@@ -1,0 +1,143 @@
+"""Offscreen RGB-D + segmentation rendering of a named MuJoCo camera or a free pose.
+
+Set ``MUJOCO_GL=egl`` (or ``osmesa``) before the first GL context is created for headless use.
+Depth is metric z-depth along the optical axis (MuJoCo linearises its depth buffer between the near and
+far planes). A :class:`DepthModel` mimics an Intel RealSense D435i: returns only in [min_m, max_m]
+(0.1-10 m by default, 0 elsewhere) and optional seeded noise with the stereo error model
+sigma_z(z) = z^2 * subpixel / (f_px * baseline), f_px the focal length in pixels of the sensor's native
+depth stream (385 px for the D435i at 640 x 480), whatever the rendered image size.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from quadrupedgpt.errors import ConfigError, PerceptionError
+from quadrupedgpt.perception.camera_pose import OPTICAL_TO_MUJOCO, check_pose
+from quadrupedgpt.perception.frame import CameraIntrinsics, RGBDFrame
+from quadrupedgpt.world.build import FREE_CAMERA, LabelTable
+
+
+@dataclass(frozen=True)
+class DepthModel:
+    """D435i-like depth: valid range (m), optional noise (baseline m, subpixel disparity error px,
+    native focal length px), ``dropout`` the fraction of valid pixels that randomly return nothing."""
+
+    min_m: float = 0.1
+    max_m: float = 10.0
+    noise: bool = False
+    baseline_m: float = 0.050
+    subpixel: float = 0.08
+    focal_px: float = 385.0
+    dropout: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not 0 < self.min_m < self.max_m:
+            raise ConfigError(f"depth range needs 0 < min_m < max_m, got {self.min_m}, {self.max_m}")
+        if not 0.0 <= self.dropout < 1.0:
+            raise ConfigError(f"dropout must lie in [0, 1), got {self.dropout}")
+
+    def apply(self, z: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Noisy, range-limited float32 depth (m) from the true depth ``z`` (m); 0 = no return."""
+        z = z.astype(np.float64)
+        if self.noise:
+            sigma = z ** 2 * self.subpixel / (self.focal_px * self.baseline_m)
+            z = z + rng.standard_normal(z.shape) * sigma
+        valid = (z >= self.min_m) & (z <= self.max_m)
+        if self.dropout > 0:
+            valid &= rng.random(z.shape) >= self.dropout
+        return np.where(valid, z, 0.0).astype(np.float32)
+
+
+class Camera:
+    """Renders :class:`RGBDFrame` s from camera ``camera`` of ``model``; ``labels`` (from
+    :meth:`World.label_table`) fills the frame's ``seg_ids`` with instance uids and its ``labels``.
+    The GL context is made on the first render; call :meth:`close` (or use ``with``) to free it."""
+
+    def __init__(self, model: mujoco.MjModel, labels: LabelTable | None = None, *, width: int = 320,
+                 height: int = 240, camera: str = FREE_CAMERA, depth: DepthModel = DepthModel(),
+                 seed: int = 0):
+        cid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
+        if cid < 0:
+            names = [model.camera(i).name for i in range(model.ncam)]
+            raise ConfigError(f"no camera {camera!r} in the model; cameras: {names}")
+        if width <= 0 or height <= 0:
+            raise ConfigError(f"image size must be positive, got {width} x {height}")
+        if width > model.vis.global_.offwidth or height > model.vis.global_.offheight:
+            raise ConfigError(f"{width} x {height} exceeds the model's offscreen buffer "
+                              f"{model.vis.global_.offwidth} x {model.vis.global_.offheight}")
+        self.model, self.labels, self.camera_id, self.depth_model = model, labels, cid, depth
+        self.intrinsics = CameraIntrinsics.from_fov(width, height, float(model.cam_fovy[cid]))
+        self._rng = np.random.default_rng(seed)
+        self._renderer: mujoco.Renderer | None = None
+        self._data: mujoco.MjData | None = None
+
+    def _ensure(self) -> mujoco.Renderer:
+        if self._renderer is None:
+            self._renderer = mujoco.Renderer(self.model, self.intrinsics.height, self.intrinsics.width)
+        return self._renderer
+
+    def render(self, data: mujoco.MjData | None = None, *, cam_to_world: np.ndarray | None = None,
+               time_s: float | None = None) -> RGBDFrame:
+        """Render the camera as posed in ``data`` (its kinematics must be current, e.g. after
+        ``mj_forward``), or at ``cam_to_world`` (4 x 4, optical convention) which overrides it.
+        Without ``data`` a private ``MjData`` at the model's initial state is used."""
+        if data is None:
+            if self._data is None:
+                self._data = mujoco.MjData(self.model)
+                mujoco.mj_forward(self.model, self._data)
+            data = self._data
+        cid = self.camera_id
+        if cam_to_world is not None:
+            T = check_pose(cam_to_world)
+            data.cam_xpos[cid] = T[:3, 3]
+            data.cam_xmat[cid] = (T[:3, :3] @ OPTICAL_TO_MUJOCO).ravel()
+        pose = np.eye(4)
+        pose[:3, :3] = data.cam_xmat[cid].reshape(3, 3) @ OPTICAL_TO_MUJOCO
+        pose[:3, 3] = data.cam_xpos[cid]
+        r = self._ensure()
+        r.update_scene(data, camera=cid)
+        rgb = r.render().copy()
+        r.enable_depth_rendering()
+        r.update_scene(data, camera=cid)
+        z = r.render().copy()
+        r.disable_depth_rendering()
+        seg_ids, labels = None, {}
+        if self.labels is not None:
+            r.enable_segmentation_rendering()
+            r.update_scene(data, camera=cid)
+            seg = r.render()
+            r.disable_segmentation_rendering()
+            is_geom = (seg[..., 1] == mujoco.mjtObj.mjOBJ_GEOM) & (seg[..., 0] >= 0)
+            seg_ids = np.where(is_geom, self.labels.geom_uid[np.clip(seg[..., 0], 0, None)], 0).astype(np.int32)
+            labels = {int(u): self.labels.labels[int(u)] for u in np.unique(seg_ids) if u in self.labels.labels}
+        depth = self.depth_model.apply(z, self._rng)
+        t = float(data.time) if time_s is None else float(time_s)
+        return RGBDFrame(rgb, depth, self.intrinsics, pose, t, seg_ids, labels)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def __enter__(self) -> Camera:  # noqa: PYI034
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def require_depth(frame: RGBDFrame) -> np.ndarray:
+    """The frame's depth as float32 with NaN/inf/negative set to 0; :class:`PerceptionError` when no
+    pixel has a valid return or the shape disagrees with the intrinsics."""
+    d = np.asarray(frame.depth, dtype=np.float32)
+    k = frame.intrinsics
+    if d.shape != (k.height, k.width):
+        raise PerceptionError(f"depth has shape {d.shape}, intrinsics say {(k.height, k.width)}")
+    d = np.where(np.isfinite(d) & (d > 0), d, 0.0).astype(np.float32)
+    if not np.any(d > 0):
+        raise PerceptionError("depth image has no valid return (all zero, NaN or negative)")
+    return d
