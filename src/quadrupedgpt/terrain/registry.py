@@ -1,0 +1,70 @@
+"""The benchmark terrains by name, and terrains built from plain dicts (config files, CLI JSON)."""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Mapping
+from typing import Any
+
+from quadrupedgpt.errors import TerrainError
+from quadrupedgpt.terrain.base import Terrain
+from quadrupedgpt.terrain.kinds import Flat, Slope, Stairs
+from quadrupedgpt.terrain.uneven import Uneven
+
+KINDS: dict[str, type[Terrain]] = {cls.kind: cls for cls in (Flat, Slope, Stairs, Uneven)}
+
+# The paper's benchmark terrains (Table "terrains"), plus flat ground.
+BENCHMARK: dict[str, Callable[[int], Terrain]] = {
+    "flat": lambda seed: Flat(name="flat"),
+    "uphill_slope": lambda seed: Slope(slope=-0.15, platform_size_m=0.6, name="uphill_slope"),
+    "downhill_slope": lambda seed: Slope(slope=0.4, platform_size_m=0.8, name="downhill_slope"),
+    "upward_stairs": lambda seed: Stairs(
+        step_width_m=0.5, step_height_m=-0.1, platform_size_m=0.8, name="upward_stairs"
+    ),
+    "downward_stairs": lambda seed: Stairs(
+        step_width_m=0.5, step_height_m=0.1, platform_size_m=1.0, name="downward_stairs"
+    ),
+    "uneven_ground": lambda seed: Uneven(min_height_m=0.0, max_height_m=0.2, seed=seed, name="uneven_ground"),
+}
+TERRAIN_NAMES: tuple[str, ...] = tuple(BENCHMARK)
+
+
+def get_terrain(name: str, seed: int = 0) -> Terrain:
+    """The benchmark terrain called ``name``; ``seed`` draws the random ones (uneven ground)."""
+    if name not in BENCHMARK:
+        raise TerrainError(f"unknown terrain {name!r}; allowed: {', '.join(TERRAIN_NAMES)}")
+    return BENCHMARK[name](seed)
+
+
+def terrain_from_dict(params: Mapping[str, Any]) -> Terrain:
+    """Build a terrain from ``{"kind": ..., <its fields>}``, or ``{"name": <benchmark name>, "seed": s}``.
+
+    Example: ``terrain_from_dict({"kind": "slope", "slope": 0.2, "platform_size_m": 1.0})``.
+    """
+    if not isinstance(params, Mapping):
+        raise TerrainError(f"a terrain must be given as a dict, got {type(params).__name__}")
+    params = dict(params)
+    if "kind" not in params:
+        if "name" in params and set(params) <= {"name", "seed"}:
+            return get_terrain(params["name"], params.get("seed", 0))
+        raise TerrainError(
+            f"a terrain dict needs a 'kind' (one of {', '.join(KINDS)}) or only a benchmark 'name'"
+            f" (one of {', '.join(TERRAIN_NAMES)}); got keys {sorted(params)}"
+        )
+    kind = params.pop("kind")
+    if kind not in KINDS:
+        raise TerrainError(f"unknown terrain kind {kind!r}; allowed: {', '.join(KINDS)}")
+    cls = KINDS[kind]
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = sorted(set(params) - set(fields))
+    if unknown:
+        raise TerrainError(f"unknown field(s) {unknown} for terrain kind {kind!r}; allowed: {sorted(fields)}")
+    required = [
+        n
+        for n, f in fields.items()
+        if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
+    ]
+    missing = [n for n in required if n not in params]
+    if missing:
+        raise TerrainError(f"terrain kind {kind!r} needs field(s) {missing}")
+    return cls(**params)
