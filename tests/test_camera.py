@@ -112,3 +112,17 @@ def test_bad_input_gives_clear_errors(wall_world) -> None:
     mixed[0, 0], mixed[0, 1] = np.nan, -1.0
     d = require_depth(RGBDFrame(empty.rgb, mixed, k, np.eye(4)))
     assert d[0, 0] == 0 and d[0, 1] == 0 and d[1, 1] == 1
+
+
+def test_preview_panel_puts_rgb_depth_and_segmentation_side_by_side(wall_world) -> None:
+    from quadrupedgpt.perception.preview import frame_panel
+
+    world, model = wall_world
+    with Camera(model, world.label_table(model), width=W, height=H) as cam:
+        frame = cam.render(cam_to_world=pose_from_yaw_pitch((0.0, 0.0, 1.0), np.pi, 0.0))
+    panel = frame_panel(frame)
+    assert panel.shape == (H, 3 * W, 3) and panel.dtype == np.uint8
+    np.testing.assert_array_equal(panel[:, :W], frame.rgb)
+    no_return = frame.depth == 0
+    assert no_return.any() and np.all(panel[:, W:2 * W][no_return] == 0)
+    assert np.all(panel[:, 2 * W:][frame.seg_ids == 0] == 0)

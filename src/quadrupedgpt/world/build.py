@@ -111,6 +111,9 @@ class World:
         spec.add_texture(name="world_floor_grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
                          builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, rgb1=[0.80, 0.74, 0.62],
                          rgb2=[0.74, 0.68, 0.56], width=64, height=64)
+        spec.add_texture(name="world_sky", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
+                         builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT, rgb1=[0.62, 0.76, 0.92],
+                         rgb2=[0.95, 0.96, 1.0], width=64, height=64)
         mat = spec.add_material(name="world_floor_grid", texrepeat=[1.0, 1.0], texuniform=True)
         mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "world_floor_grid"
         centre = (lo + hi) / 2
