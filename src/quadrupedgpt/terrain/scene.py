@@ -16,7 +16,7 @@ if TYPE_CHECKING:
 GROUND_NAME = "terrain"
 MATERIAL_NAME = "terrain_checker"
 BASE_DEPTH_M = 1.0
-CHECKER_SIZE_M = 0.5
+CHECKER_SIZE_M = 1.0
 GROUND_FRICTION = (1.0, 0.005, 0.0001)
 
 
@@ -64,22 +64,22 @@ def add_assets_and_lights(spec: mujoco.MjSpec, terrain: Terrain) -> str:
         name="terrain_sun",
         type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
         pos=[0.0, 0.0, top],
-        dir=[0.0, 0.0, -1.0],  # straight down: tilted shadows of llvmpipe's EGL showed acne
-        diffuse=[0.6, 0.6, 0.6],
+        dir=[-0.6, -0.3, -1.0],  # low, from ahead of the start: risers facing it stand out
+        diffuse=[0.75, 0.75, 0.75],
         specular=[0.1, 0.1, 0.1],
-        castshadow=True,
+        castshadow=False,  # shadows over a 12 m height field speckle (shadow acne) under Mesa's llvmpipe
     )
     spec.worldbody.add_light(
         name="terrain_fill",
         type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
         pos=[0.0, 0.0, top],
-        dir=[-0.5, 0.3, -1.0],
-        diffuse=[0.35, 0.35, 0.35],
+        dir=[0.5, 0.4, -1.0],
+        diffuse=[0.2, 0.2, 0.2],
         specular=[0.0, 0.0, 0.0],
         castshadow=False,
     )
-    spec.visual.headlight.ambient = [0.25, 0.25, 0.25]
-    spec.visual.headlight.diffuse = [0.3, 0.3, 0.3]
+    spec.visual.headlight.ambient = [0.3, 0.3, 0.3]
+    spec.visual.headlight.diffuse = [0.15, 0.15, 0.15]
     return MATERIAL_NAME
 
 
