@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import imageio.v2 as imageio
 import mujoco
 import numpy as np
@@ -74,6 +76,13 @@ def test_bad_requests_are_clear_errors(scene, monkeypatch):
     monkeypatch.setenv("MUJOCO_GL", "vulkan")
     with pytest.raises(RenderError, match="allowed: egl, osmesa, glfw"):
         Renderer(model, data, width=32, height=32)
+    monkeypatch.setenv("MUJOCO_GL", "glfw")  # no display here: a RenderError, never a bare crash
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # glfw warns that it could not initialise
+        try:
+            Renderer(model, data, width=32, height=32).close()
+        except RenderError as err:
+            assert "MUJOCO_GL=egl" in str(err)
     monkeypatch.delenv("MUJOCO_GL")
     Renderer(model, data, width=32, height=32).close()  # unset means egl
 

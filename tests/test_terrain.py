@@ -182,6 +182,7 @@ def test_flat_is_a_plane_and_terrain_goes_in_a_scene_once():
     ("make", "match"),
     [
         (lambda: get_terrain("moon"), "allowed: flat, uphill_slope, downhill_slope"),
+        (lambda: get_terrain(["flat"]), "unknown terrain"),
         (lambda: Slope(slope=float("nan")), "slope"),
         (lambda: Slope(slope=2.0), r"allowed: \[-1, 1\]"),
         (lambda: Slope(slope="0.2"), "must be a number"),

@@ -126,7 +126,13 @@ class Renderer:
         self._gl = make_gl_context(width, height)
         self._scene = mujoco.MjvScene(model, maxgeom=10000)
         self._option = mujoco.MjvOption()
-        self._context = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150)
+        try:  # a context without a GL platform behind it (e.g. glfw with no display) fails here
+            self._context = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150)
+        except Exception as err:
+            self._gl.free()
+            raise RenderError(
+                f"MuJoCo cannot render with MUJOCO_GL={gl_backend()!r}: {err}. {_ADVICE}"
+            ) from err
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._context)
         self._viewport = mujoco.MjrRect(0, 0, width, height)
 

@@ -31,7 +31,7 @@ TERRAIN_NAMES: tuple[str, ...] = tuple(BENCHMARK)
 
 def get_terrain(name: str, seed: int = 0) -> Terrain:
     """The benchmark terrain called ``name``; ``seed`` draws the random ones (uneven ground)."""
-    if name not in BENCHMARK:
+    if not isinstance(name, str) or name not in BENCHMARK:
         raise TerrainError(f"unknown terrain {name!r}; allowed: {', '.join(TERRAIN_NAMES)}")
     return BENCHMARK[name](seed)
 
