@@ -1,0 +1,163 @@
+"""The navigator: the paper's global policy (goal in memory -> long-term goal, else the nearest
+frontier) and local policy (cost map -> fast marching -> next waypoint), once per camera frame.
+
+Call :meth:`Navigator.step` after each map update with the robot's pose and the reasoner's
+``{category: cost}`` table; it replans on the grown map and returns a :class:`NavStep` whose
+``waypoint_xy`` (world m) the robot should head for, or a status saying why there is none. A goal is
+reached within ``success_radius_m`` of the goal object's nearest cell (or the goal point).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Mapping
+
+import numpy as np
+from scipy import ndimage
+
+from quadrupedgpt.errors import PlanningError
+from quadrupedgpt.mapping.geometry import Pose2D
+from quadrupedgpt.mapping.instance_map import InstanceMap
+from quadrupedgpt.mapping.memory import Instance, InstanceMemory
+from quadrupedgpt.planning.costmap import CostConfig, CostMap, build_cost_map
+from quadrupedgpt.planning.frontier import frontier_mask
+from quadrupedgpt.planning.planner import FMMPlanner, Plan, PlannerConfig
+
+
+class NavStatus(str, Enum):
+    TO_GOAL = "to_goal"            # goal in memory, heading for it
+    EXPLORING = "exploring"        # goal not (yet) in memory, heading for the nearest frontier
+    REACHED = "reached"            # within success_radius_m of the goal
+    UNREACHABLE = "unreachable"    # goal in memory but walled in by cost-1 cells
+    EXHAUSTED = "exhausted"        # goal not in memory and no reachable frontier left
+    NO_GOAL = "no_goal"            # set_goal was not called
+
+
+@dataclass(frozen=True)
+class NavGoal:
+    """An object goal (category and optional attributes such as ``{"colour": "blue"}``) or a point."""
+
+    category: str | None = None
+    attributes: Mapping[str, str] = field(default_factory=dict)
+    xy: tuple[float, float] | None = None
+
+    def __post_init__(self) -> None:
+        if (self.category is None) == (self.xy is None):
+            raise PlanningError("a NavGoal needs exactly one of category or xy")
+
+
+@dataclass(frozen=True)
+class NavigatorConfig:
+    cost: CostConfig = field(default_factory=CostConfig)
+    planner: PlannerConfig = field(default_factory=PlannerConfig)
+    success_radius_m: float = 0.5
+    goal_radius_m: float = 0.45     # plan to passable cells this close to the goal
+    lookahead_m: float = 0.6        # the next waypoint lies this far along the path
+    frontier_min_cells: int = 5
+    visited_radius_m: float = 0.6   # frontier cells this close to a reached exploration target are dropped
+
+
+@dataclass(frozen=True)
+class NavStep:
+    """One decision: status, next waypoint and long-term goal (world m), the plan and cost map used."""
+
+    status: NavStatus
+    waypoint_xy: np.ndarray | None = None
+    goal_xy: np.ndarray | None = None
+    plan: Plan | None = None
+    cost_map: CostMap | None = None
+    instance_id: int | None = None
+    message: str = ""
+
+
+class Navigator:
+    """Global + local policy over a live :class:`InstanceMap` and :class:`InstanceMemory`."""
+
+    def __init__(self, instance_map: InstanceMap, memory: InstanceMemory,
+                 config: NavigatorConfig = NavigatorConfig()) -> None:
+        self.map, self.memory, self.config = instance_map, memory, config
+        self.planner = FMMPlanner(config.planner)
+        self.goal: NavGoal | None = None
+        self._visited = np.zeros(instance_map.shape, bool)
+        self._explore_target: np.ndarray | None = None
+
+    def set_goal(self, goal: NavGoal) -> None:
+        self.goal = goal
+        self._visited[:] = False
+        self._explore_target = None
+
+    def _disc(self, rc: np.ndarray, radius_m: float) -> np.ndarray:
+        g = self.map.geometry
+        rr, cc = np.ogrid[0:g.size_cells, 0:g.size_cells]
+        return (rr - rc[0]) ** 2 + (cc - rc[1]) ** 2 <= (radius_m / g.cell_size_m) ** 2
+
+    def _goal_cells(self) -> tuple[np.ndarray | None, Instance | None]:
+        """(M, M) bool cells of the goal (object cells or the goal point's cell), or None if unknown."""
+        g = self.map.geometry
+        if self.goal.xy is not None:
+            if not g.contains_world(np.asarray(self.goal.xy, float)):
+                raise PlanningError(f"goal point {tuple(self.goal.xy)} is not on the map (+-{g.half_extent_m:.1f} m)")
+            cells = np.zeros(g.shape, bool)
+            cells[tuple(self.map.cell_of(np.asarray(self.goal.xy, float)))] = True
+            return cells, None
+        found = self.memory.find(self.goal.category, **dict(self.goal.attributes))
+        if not found:
+            return None, None
+        cells = np.zeros(g.size_cells * g.size_cells, bool)
+        for inst in found:
+            cells[inst.cells] = True
+        return cells.reshape(g.shape), found[0]
+
+    def step(self, pose: Pose2D, costs: Mapping[str, float] | None = None) -> NavStep:
+        """Replan from ``pose`` on the current map; see :class:`NavStatus` for the outcomes."""
+        if self.goal is None:
+            return NavStep(NavStatus.NO_GOAL, message="no goal set")
+        g, cfg = self.map.geometry, self.config
+        xy = np.array([pose.x, pose.y], float)
+        if not (np.all(np.isfinite(xy)) and g.contains_world(xy)):
+            raise PlanningError(f"robot pose ({pose.x}, {pose.y}) is not on the map (+-{g.half_extent_m:.1f} m)")
+        cost_map = build_cost_map(self.map, costs, cfg.cost)
+        robot_rc = g.world_to_rc(xy)
+        goal_cells, inst = self._goal_cells()
+        iid = inst.id if inst is not None else None
+        if goal_cells is not None:
+            dist = ndimage.distance_transform_edt(~goal_cells) * g.cell_size_m
+            rc = np.floor(robot_rc + 0.5).astype(int)
+            goal_xy = g.rc_to_world(np.argwhere(goal_cells).mean(axis=0))
+            if dist[rc[0], rc[1]] <= cfg.success_radius_m:
+                return NavStep(NavStatus.REACHED, None, goal_xy, None, cost_map, iid, "goal reached")
+            targets = (dist <= cfg.goal_radius_m) & ~cost_map.impassable
+            try:
+                plan = self.planner.plan(cost_map, xy, targets)
+            except PlanningError as exc:
+                return NavStep(NavStatus.UNREACHABLE, None, goal_xy, None, cost_map, iid, f"{self._name()}: {exc}")
+            return NavStep(NavStatus.TO_GOAL, plan.lookahead(xy, cfg.lookahead_m), goal_xy, plan, cost_map, iid,
+                           f"{self._name()} at ({goal_xy[0]:.2f}, {goal_xy[1]:.2f}) m")
+        return self._explore(xy, robot_rc, cost_map)
+
+    def _explore(self, xy: np.ndarray, robot_rc: np.ndarray, cost_map: CostMap) -> NavStep:
+        cfg, g = self.config, self.map.geometry
+        if self._explore_target is not None:
+            trc = g.world_to_rc(self._explore_target)
+            if math.hypot(*(trc - robot_rc)) * g.cell_size_m <= cfg.visited_radius_m:
+                self._visited |= self._disc(trc, cfg.visited_radius_m)
+        front = frontier_mask(self.map.explored, ~cost_map.impassable, cfg.frontier_min_cells) & ~self._visited
+        if not front.any():
+            return NavStep(NavStatus.EXHAUSTED, cost_map=cost_map,
+                           message=f"{self._name()} not in memory and no frontier left to explore")
+        try:
+            plan = self.planner.plan(cost_map, xy, front)
+        except PlanningError as exc:
+            return NavStep(NavStatus.EXHAUSTED, cost_map=cost_map,
+                           message=f"{self._name()} not in memory and no reachable frontier ({exc})")
+        self._explore_target = plan.target_xy
+        return NavStep(NavStatus.EXPLORING, plan.lookahead(xy, cfg.lookahead_m), plan.target_xy, plan, cost_map,
+                       None, f"{self._name()} not in memory; exploring the nearest frontier")
+
+    def _name(self) -> str:
+        if self.goal.xy is not None:
+            return f"point ({self.goal.xy[0]:.2f}, {self.goal.xy[1]:.2f})"
+        attrs = " ".join(f"{v}" for v in self.goal.attributes.values())
+        return f"'{(attrs + ' ' if attrs else '')}{self.goal.category}'"
