@@ -56,14 +56,23 @@ class ConvexMPC:
         self.cfg = config
         n = config.horizon
         self._Q = np.tile(np.asarray(config.q_weights, dtype=float), n)
-        mu = config.mu
-        # friction pyramid rows for one foot: [fx, fy, fz]
-        self._fric = np.array([[1, 0, -mu], [-1, 0, -mu], [0, 1, -mu], [0, -1, -mu]], dtype=float)
+        self.set_ground_normal(np.array([0.0, 0.0, 1.0]))
         self.last_forces = np.zeros((4, 3))
         self.failures = 0
 
+    def set_ground_normal(self, normal: np.ndarray) -> None:
+        """Align the friction pyramid with the ground normal (world frame): rows t₁ − μn, −t₁ − μn,
+        t₂ − μn, −t₂ − μn (≤ 0) for one foot's force; f_z is boxed in [f_min, f_max]."""
+        n = np.asarray(normal, dtype=float) / np.linalg.norm(normal)
+        t1 = np.cross([0.0, 1.0, 0.0], n)
+        t1 /= np.linalg.norm(t1)
+        t2 = np.cross(n, t1)
+        mu = self.cfg.mu
+        self._fric = np.array([t1 - mu * n, -t1 - mu * n, t2 - mu * n, -t2 - mu * n, n])
+
     def _dynamics(self, yaw: float, r_feet: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Discrete A (12x12) and B (12x12) for foot positions ``r_feet`` (4, 3) relative to the CoM."""
+        """Discrete A (12x12) and per-step B (N, 12, 12) for foot positions ``r_feet`` (N, 4, 3)
+        relative to the CoM."""
         dt, m = self.cfg.dt_s, self.model.mass_kg
         c, s = np.cos(yaw), np.sin(yaw)
         Rz = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
@@ -71,11 +80,15 @@ class ConvexMPC:
         A[0:3, 6:9] = Rz.T * dt
         A[3:6, 9:12] = np.eye(3) * dt
         I_inv = np.linalg.inv(Rz @ self.model.inertia_body @ Rz.T)
-        B = np.zeros((12, 12))
-        for i in range(4):
-            B[6:9, 3 * i:3 * i + 3] = I_inv @ skew(r_feet[i]) * dt
-            B[9:12, 3 * i:3 * i + 3] = np.eye(3) * (dt / m)
-        return A, B
+        n = r_feet.shape[0]
+        skews = np.zeros((n, 4, 3, 3))
+        skews[..., 0, 1], skews[..., 0, 2] = -r_feet[..., 2], r_feet[..., 1]
+        skews[..., 1, 0], skews[..., 1, 2] = r_feet[..., 2], -r_feet[..., 0]
+        skews[..., 2, 0], skews[..., 2, 1] = -r_feet[..., 1], r_feet[..., 0]
+        B = np.zeros((n, 12, 4, 3))
+        B[:, 6:9] = np.einsum("ab,nfbc->nafc", I_inv * dt, skews)
+        B[:, 9:12] = (np.eye(3) * (dt / m))[None, :, None, :]
+        return A, B.reshape(n, 12, 12)
 
     def solve(self, x0: np.ndarray, x_ref: np.ndarray, r_feet: np.ndarray,
               contact: np.ndarray) -> np.ndarray:
@@ -92,30 +105,31 @@ class ConvexMPC:
             self.last_forces = np.zeros((4, 3))
             return self.last_forces
         r_feet = np.broadcast_to(r_feet, (n, 4, 3))
-        A, _ = self._dynamics(x0[2], r_feet[0])
+        A, Bs = self._dynamics(x0[2], r_feet)
         Apow = np.empty((n + 1, 12, 12))
         Apow[0] = np.eye(12)
         for k in range(1, n + 1):
             Apow[k] = A @ Apow[k - 1]
         d = np.zeros(12)
         d[11] = -GRAVITY * cfg.dt_s
-        # X_k (k = 1..N) = A^k x0 + sum_{j<k} A^(k-1-j) (B_j u_j + d)
+        # X_{i+1} = A^(i+1) x0 + sum_{j<=i} A^(i-j) (B_j u_j + d),  i = 0..N-1
         free = np.einsum("kab,b->ka", Apow[1:], x0)
         drift = np.cumsum(np.einsum("kab,b->ka", Apow[:n], d), axis=0)
-        Bs = np.stack([self._dynamics(x0[2], r_feet[j])[1] for j in range(n)])  # (n, 12, 12)
+        G = np.einsum("kab,jbc->kjac", Apow[:n], Bs)                 # G[k, j] = A^k B_j
+        i_idx, j_idx = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+        lag = i_idx - j_idx
+        full = np.where((lag >= 0)[..., None, None], G[np.clip(lag, 0, None), j_idx], 0.0)  # (i, j, 12, 12)
         cols = np.flatnonzero(contact.reshape(-1))          # active (step, foot) pairs
         steps, feet = np.divmod(cols, 4)
         nv = 3 * len(cols)
-        Bqp = np.zeros((n, 12, nv))
-        for c, (j, i) in enumerate(zip(steps, feet)):
-            blk = np.einsum("kab,bc->kac", Apow[: n - j], Bs[j][:, 3 * i:3 * i + 3])
-            Bqp[j:, :, 3 * c:3 * c + 3] = blk
-        Bqp = Bqp.reshape(12 * n, nv)
+        # columns of the active forces: (i, 12 rows, j, 12 cols) -> pick (j, 3 foot columns)
+        full = full.transpose(0, 2, 1, 3).reshape(12 * n, n, 4, 3)
+        Bqp = full[:, steps, feet, :].reshape(12 * n, nv)
         err = (free + drift - x_ref).reshape(-1)
         BtL = Bqp.T * self._Q
         H = 2 * (BtL @ Bqp + cfg.force_weight * np.eye(nv))
         g = 2 * BtL @ err
-        C = np.kron(np.eye(len(cols)), self._fric)
+        C = np.kron(np.eye(len(cols)), self._fric[:4])
         lo = np.tile([-cfg.mu * cfg.f_max_n, -cfg.mu * cfg.f_max_n, cfg.f_min_n], len(cols))
         hi = np.tile([cfg.mu * cfg.f_max_n, cfg.mu * cfg.f_max_n, cfg.f_max_n], len(cols))
         qp = proxsuite.proxqp.dense.QP(nv, 0, C.shape[0], True)

@@ -82,7 +82,7 @@ class MPCController:
             # the ground estimate takes a foot's position at its first real contact after a swing
             if self._awaiting_touchdown[leg] and contact[leg] and (stance[leg] or
                                                                   self.clock.swing_progress()[leg] > 0.5):
-                self.plane.touchdown(leg, state.foot_pos[leg] - [0, 0, go2.FOOT_RADIUS_M])
+                self.plane.touchdown(leg, state.foot_pos[leg] - [0, 0, go2.FOOT_RADIUS_M], float(state.rpy[2]))
                 self._awaiting_touchdown[leg] = False
         self.prev_stance = stance
 
@@ -161,6 +161,7 @@ class MPCController:
         xref[:, 5] = ground + height + go2.COM_OFFSET_BODY[2]
         xref[:, 8] = command.wz
         xref[:, 9:11] = v_cmd_w
+        self.mpc.set_ground_normal(self.plane.normal())
         schedule = self.clock.contact_schedule(n, dt)
         # foot positions over the horizon: stance feet stay, swinging feet land on their footholds
         feet = np.broadcast_to(state.foot_pos, (n, 4, 3)).copy()

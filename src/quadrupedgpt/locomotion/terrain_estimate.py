@@ -12,7 +12,7 @@ class GroundPlane:
         self.points = np.array(foot_points, dtype=float).reshape(4, 3)
         self._fit()
 
-    def touchdown(self, leg: int, point: np.ndarray) -> None:
+    def touchdown(self, leg: int, point: np.ndarray, yaw: float = 0.0) -> None:
         self.points[leg] = point
         self._fit()
 
@@ -29,3 +29,7 @@ class GroundPlane:
         ds = self.b * np.cos(yaw) + self.c * np.sin(yaw)       # rise along the heading
         dl = -self.b * np.sin(yaw) + self.c * np.cos(yaw)      # rise to the left
         return float(-np.arctan(ds)), float(np.arctan(dl))
+
+    def normal(self) -> np.ndarray:
+        n = np.array([-self.b, -self.c, 1.0])
+        return n / np.linalg.norm(n)

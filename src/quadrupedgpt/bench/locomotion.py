@@ -1,0 +1,85 @@
+"""``quadrupedgpt bench locomotion``: the four metrics (percent of maximum) on the benchmark terrains.
+
+Each terrain runs ``--seeds`` episodes of 250 control steps (5 s) with v_x = 1.0 m/s; the table gives
+the mean metrics, the falls, and how many episodes reached the tile edge (4 m). Episodes run in a
+process pool (``--workers``). Results go to ``benchmarks/locomotion_<params>.md`` (and ``--json``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shlex
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from quadrupedgpt.locomotion.episode import run_episode
+from quadrupedgpt.locomotion.presets import resolve_params
+from quadrupedgpt.locomotion.rewards import METRICS
+from quadrupedgpt.terrain import TERRAIN_NAMES, get_terrain
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--params", default="expert", help="expert, fixed, default, or a JSON object")
+    p.add_argument("--seeds", type=int, default=10)
+    p.add_argument("--terrains", default=",".join(TERRAIN_NAMES), help="comma-separated terrain names")
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    p.add_argument("--json", help="also write the numbers to this JSON file")
+    p.add_argument("--out-dir", default="benchmarks")
+
+
+def _one(job: tuple[str, str, int]) -> dict:
+    terrain, params, seed = job
+    r = run_episode(get_terrain(terrain, seed=seed), resolve_params(params, terrain), seed)
+    return r.summary()
+
+
+def evaluate(terrains: list[str], params: str, seeds: int, workers: int) -> dict[str, dict]:
+    jobs = [(t, params, s) for t in terrains for s in range(seeds)]
+    with ProcessPoolExecutor(max_workers=max(1, workers)) as pool:
+        results = list(tqdm(pool.map(_one, jobs), total=len(jobs), desc="episodes", file=sys.stderr))
+    table: dict[str, dict] = {}
+    for t in terrains:
+        rows = [r for r in results if r["terrain"] == t]
+        table[t] = {m: float(np.mean([r[m] for r in rows])) for m in METRICS}
+        table[t]["falls"] = sum(r["fell"] for r in rows)
+        table[t]["crossed_edge"] = sum(r["crossed_edge"] for r in rows)
+        table[t]["episodes"] = len(rows)
+        table[t]["params"] = rows[0]["params"]
+    return table
+
+
+def markdown(table: dict[str, dict], params: str, command: str) -> str:
+    lines = [f"# Locomotion benchmark: `{params}` parameters", "",
+             f"Command: `{command}`", "",
+             "Percent of the maximum episodic reward (250 steps at 50 Hz, v_x = 1.0 m/s), mean over seeds.", "",
+             "| terrain | r_vxy | r_wz | r_cf | r_cv | falls | reached edge |", "|---|---|---|---|---|---|---|"]
+    for t, row in table.items():
+        lines.append(f"| {t} | {row['r_vxy']:.2f} | {row['r_wz']:.2f} | {row['r_cf']:.2f} | {row['r_cv']:.2f} "
+                     f"| {row['falls']}/{row['episodes']} | {row['crossed_edge']}/{row['episodes']} |")
+    lines += ["", "Parameters per terrain:", ""]
+    lines += [f"- {t}: `{json.dumps(row['params'])}`" for t, row in table.items()]
+    return "\n".join(lines) + "\n"
+
+
+def run(args: argparse.Namespace) -> int:
+    terrains = [t.strip() for t in args.terrains.split(",") if t.strip()]
+    for t in terrains:
+        get_terrain(t)          # validates names before any work starts
+        resolve_params(args.params, t)
+    table = evaluate(terrains, args.params, args.seeds, args.workers)
+    command = "quadrupedgpt bench locomotion " + " ".join(shlex.quote(a) for a in sys.argv[3:])
+    text = markdown(table, args.params, command.strip())
+    print(text)
+    label = args.params if args.params in ("expert", "fixed", "default") else "custom"
+    out = Path(args.out_dir) / f"locomotion_{label}.md"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(text)
+    if args.json:
+        Path(args.json).write_text(json.dumps(table, indent=2))
+    return 0
