@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 import warnings
 
 import imageio.v2 as imageio
@@ -118,3 +121,12 @@ def test_failed_or_empty_video_leaves_no_file(tmp_path):
     with pytest.raises(ConfigError, match=".mp4"):
         VideoWriter(tmp_path / "clip.gif")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_importing_the_package_defaults_mujoco_to_egl():
+    env = {k: v for k, v in os.environ.items() if k != "MUJOCO_GL"}
+    code = "import quadrupedgpt, mujoco; print(mujoco.GLContext.__module__)"
+    cmd = [sys.executable, "-c", code]
+    out = subprocess.run(cmd, check=False, env=env, capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "mujoco.egl"
