@@ -166,6 +166,9 @@ def test_height_at_broadcasts():
     terrain = get_terrain("downhill_slope")
     assert terrain.height_at(np.zeros((3, 1)), np.zeros(4)).shape == (3, 4)
     assert terrain.height_at(0.0, 0.0).shape == ()
+    assert terrain.heights() is terrain.heights()  # built once
+    with pytest.raises(ValueError):  # and shared read-only
+        terrain.heights().heights[0, 0] = 1.0
 
 
 def test_flat_is_a_plane_and_terrain_goes_in_a_scene_once():
