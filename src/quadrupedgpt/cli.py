@@ -18,12 +18,14 @@ from quadrupedgpt.errors import QuadrupedGPTError
 COMMANDS: dict[str, tuple[str, str]] = {
     "walk": ("quadrupedgpt.locomotion.walk_cli", "walk the simulated Go2 on a terrain (optionally write a video)"),
     "run": ("quadrupedgpt.demo", "the main job: run the demo task in simulation on the embedded defaults"),
+    "plan": ("quadrupedgpt.reasoning.plan_cli", "decompose an instruction into skills (offline or an LMM)"),
 }
 
 # quadrupedgpt bench <name>
 BENCHMARKS: dict[str, tuple[str, str]] = {
     "locomotion": ("quadrupedgpt.bench.locomotion", "the four locomotion metrics on the benchmark terrains"),
     "speed": ("quadrupedgpt.bench.speed", "simulation + controller speed against raw mj_step and real time"),
+    "instructions": ("quadrupedgpt.bench.instructions", "instruction decomposition against the gold set"),
 }
 
 

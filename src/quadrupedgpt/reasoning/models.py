@@ -1,0 +1,155 @@
+"""Typed results of every reasoner question (pydantic models), shared by all backends.
+
+Numeric behaviour values and levels come from :mod:`quadrupedgpt.behavior` (the one range table).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+
+from quadrupedgpt.behavior import NUMERIC_PARAMS, PARAM_SPECS, BehaviorParams, Gait, Level
+from quadrupedgpt.skills.registry import SkillCall
+
+# The benchmark terrains that ``match_sim_terrain`` may answer. This is the one list in the reasoning
+# package; it mirrors the names of ``quadrupedgpt.terrain`` (flat plus the paper's five). When that
+# package exports its own list, import it here instead.
+SIM_TERRAINS: tuple[str, ...] = (
+    "flat", "uphill_slope", "downhill_slope", "upward_stairs", "downward_stairs", "uneven_ground",
+)
+SimTerrain = Literal["flat", "uphill_slope", "downhill_slope", "upward_stairs", "downward_stairs",
+                     "uneven_ground"]
+FallbackPolicy = Literal["medium", "full"]
+
+
+class RangeLocation(BaseModel):
+    """A level per numeric behaviour parameter and a gait (the "Location" of LSS).
+
+    ``levels`` always holds all five parameters. Where the answer was missing, unknown or
+    contradictory for a parameter, ``fallback`` names it with the reason, its level is ``medium``,
+    and :meth:`ranges` gives either the medium range or the full range for it (``policy``).
+    """
+
+    model_config = ConfigDict(frozen=True)
+
+    levels: dict[str, Level]
+    gait: Gait = Gait.TROT
+    fallback: dict[str, str] = Field(default_factory=dict)
+    reason: str = ""
+    warnings: list[str] = Field(default_factory=list)
+
+    @field_validator("levels")
+    @classmethod
+    def _all_params(cls, v: dict[str, Level]) -> dict[str, Level]:
+        if set(v) != set(NUMERIC_PARAMS):
+            raise ValueError(f"levels must name exactly {list(NUMERIC_PARAMS)}, got {sorted(v)}")
+        return v
+
+    def ranges(self, policy: FallbackPolicy = "full") -> dict[str, tuple[float, float]]:
+        """Value range per parameter; fell-back parameters get the medium or the full range."""
+        out = {}
+        for name, level in self.levels.items():
+            spec = PARAM_SPECS[name]
+            out[name] = spec.full_range if (name in self.fallback and policy == "full") \
+                else spec.level_range(level)
+        return out
+
+    def midpoints(self) -> BehaviorParams:
+        """Every parameter at the middle of its located level."""
+        mids = {n: round(sum(PARAM_SPECS[n].level_range(lv)) / 2, 6) for n, lv in self.levels.items()}
+        return BehaviorParams(gait=self.gait, **mids)
+
+
+class ParamPrediction(BaseModel):
+    """Numeric behaviour parameters ("Auto", "Auto+prior"), always inside the range table."""
+
+    model_config = ConfigDict(frozen=True)
+
+    values: dict[str, float]
+    gait: Gait = Gait.TROT
+    prior: bool = False
+    fallback: dict[str, str] = Field(default_factory=dict)
+    reason: str = ""
+    warnings: list[str] = Field(default_factory=list)
+
+    @field_validator("values")
+    @classmethod
+    def _in_table(cls, v: dict[str, float]) -> dict[str, float]:
+        if set(v) != set(NUMERIC_PARAMS):
+            raise ValueError(f"values must name exactly {list(NUMERIC_PARAMS)}")
+        BehaviorParams(**v)  # raises ConfigError (a ValueError) when a value is out of the table
+        return v
+
+    @property
+    def params(self) -> BehaviorParams:
+        return BehaviorParams(gait=self.gait, **self.values)
+
+
+class CategoryList(BaseModel):
+    """Object and terrain names seen in a view."""
+
+    objects: list[str] = Field(default_factory=list)
+    terrains: list[str] = Field(default_factory=list)
+
+    @property
+    def all(self) -> list[str]:
+        return list(dict.fromkeys(self.terrains + self.objects))
+
+
+class CategoryCost(BaseModel):
+    """A traversal cost in [0, 1] (1 = never traverse) with a short reason."""
+
+    category: str = Field(min_length=1, max_length=60)
+    cost: float = Field(ge=0.0, le=1.0, allow_inf_nan=False)
+    reason: str = Field(default="", max_length=300)
+
+
+class CostAssignment(BaseModel):
+    """Costs for every category asked about."""
+
+    costs: list[CategoryCost]
+    warnings: list[str] = Field(default_factory=list)
+
+    def as_dict(self) -> dict[str, float]:
+        return {c.category: c.cost for c in self.costs}
+
+
+class Goal(BaseModel):
+    """A navigation target: a category plus attributes (colour, ordinal such as "the second")."""
+
+    category: str = Field(min_length=1, max_length=60)
+    color: str | None = Field(default=None, max_length=30)
+    ordinal: int | None = Field(default=None, ge=-1, le=20)  # 1 = first, 2 = second, -1 = last
+    attributes: list[str] = Field(default_factory=list, max_length=10)
+    phrase: str = Field(default="", max_length=120)
+
+
+class NavigationTarget(BaseModel):
+    """What ``parse_goal`` returns: the goal and the categories to go through or avoid."""
+
+    goal: Goal | None = None
+    through: list[str] = Field(default_factory=list, max_length=20)
+    avoid: list[str] = Field(default_factory=list, max_length=20)
+    cautious: bool = False
+
+
+class TerrainMatch(BaseModel):
+    """The benchmark terrain closest to a described (or seen) real scene."""
+
+    terrain: SimTerrain
+    reason: str = ""
+
+
+class Plan(BaseModel):
+    """An ordered list of validated skill calls, or a refusal with its reason."""
+
+    skills: list[SkillCall] = Field(default_factory=list)
+    refusal: str | None = None
+    warnings: list[str] = Field(default_factory=list)
+
+    def to_json_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"skills": [s.to_dict() for s in self.skills]}
+        if self.refusal:
+            out["refusal"] = self.refusal
+        return out

@@ -1,0 +1,1 @@
+"""The offline reasoner: deterministic rules, a category lexicon and an optional embedding matcher."""
