@@ -39,6 +39,6 @@ def test_bench_instructions_writes_report(tmp_path, capsys):
                     + "\n")
     rc = cli.main(["bench", "instructions", "--data", str(data), "--out-dir", str(tmp_path)])
     assert rc == 0
-    report = (tmp_path / "instructions_offline.md").read_text()
+    report = (tmp_path / "instructions_offline_set.md").read_text()
     assert "| 100.0% | 0.0% | 50.0% | 0.500 | 100.0% |" in report
     assert "quadrupedgpt bench instructions --data" in report and "| b | bark |" in report

@@ -11,7 +11,7 @@ the text (case and punctuation ignored). Metrics:
 - normalised edit distance: Levenshtein distance over calls / max(len(gold), len(predicted));
 - executable rate: every call's posture precondition holds in turn (the robot starts standing).
 
-Writes ``benchmarks/instructions_<backend>.md``.
+Writes ``benchmarks/instructions_<backend>.md`` (``..._<set name>.md`` for a ``--data`` set).
 """
 
 from __future__ import annotations
@@ -133,7 +133,7 @@ def report(outcomes: Sequence[Outcome], backend: str, command: str) -> str:
     """The Markdown report."""
     s = summarise(outcomes)
     lines = [f"# Instruction benchmark: `{backend}` reasoner", "",
-             f"Made with `{command}` on the shipped set ({s['n']} instructions).", "",
+             f"Made with `{command}` ({s['n']} instructions).", "",
              "| schema-valid | unknown-skill | exact match | norm. edit distance | executable | s / instr. |",
              "|---|---|---|---|---|---|",
              (f"| {s['schema_valid']:.1%} | {s['unknown_skill']:.1%} | {s['exact']:.1%} | "
@@ -142,6 +142,11 @@ def report(outcomes: Sequence[Outcome], backend: str, command: str) -> str:
     for cat in dict.fromkeys(o.category for o in outcomes):
         sub = summarise([o for o in outcomes if o.category == cat])
         lines.append(f"| {cat} | {sub['n']} | {sub['exact']:.1%} | {sub['edit_distance']:.3f} |")
+    lines += ["", "The shipped set (``reasoning/data/instructions.jsonl``) was written for this project together",
+              "with the offline reasoner's rules, so offline figures on it show coverage of that phrasing, not",
+              "generalisation; ``benchmarks/data/heldout.jsonl`` was written after the rules were frozen.",
+              "Gold conventions: the robot starts standing, ``stand_up`` is part of the gold wherever a skill",
+              "needs standing, category names are the lexicon's canonical names, refusals have no skills."]
     misses = [o for o in outcomes if not o.exact]
     lines += ["", "## Mismatches", ""] + (["none"] if not misses else [
         "| id | instruction | predicted | note |", "|---|---|---|---|"] + [
@@ -172,7 +177,8 @@ def run(args: argparse.Namespace) -> int:
     items = load_set(args.data)[: args.limit]
     outcomes = [evaluate_one(reasoner, it) for it in items]
     text = report(outcomes, config.backend, _command(args))
-    out = Path(args.out_dir) / f"instructions_{config.backend}.md"
+    suffix = f"_{Path(args.data).stem}" if args.data else ""
+    out = Path(args.out_dir) / f"instructions_{config.backend}{suffix}.md"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(text)
     s = summarise(outcomes)
