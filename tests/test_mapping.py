@@ -75,7 +75,8 @@ def test_attributes_are_queried_and_unknown_categories_give_nothing():
     blue = np.isin(frame.seg_ids, [1])
     red = np.isin(frame.seg_ids, [2])
     m = Mapper.at_start(Pose2D(0, 0, 0))
-    m.update(frame, [Detection("Clothes", blue, {"colour": "blue"}), Detection("clothes", red, {"colour": "red"})])
+    m.update(frame, [Detection("Clothes", blue, {"colour": "blue"}),
+                     Detection("clothes", red, {"colour": "red"})])
     [inst] = m.memory.find("clothes", colour="blue")
     y = (inst.centroid_rc(400)[0] - 199.5) * 0.05
     assert y == pytest.approx(-0.4, abs=0.1)

@@ -116,4 +116,5 @@ def test_plan_lookahead_and_waypoints_walk_along_the_path():
     np.testing.assert_allclose(plan.lookahead(np.array([-2.0, 0.1]), 0.6), [-1.4, 0.0], atol=0.05)
     wp = plan.waypoints(1.0)
     assert len(wp) == 4 and np.hypot(*(wp[-1] - plan.path_xy[-1])) < 1e-9
-    np.testing.assert_allclose(np.hypot(*np.diff(np.vstack([plan.path_xy[:1], wp]), axis=0).T)[:3], 1.0, atol=1e-6)
+    gaps = np.hypot(*np.diff(np.vstack([plan.path_xy[:1], wp]), axis=0).T)
+    np.testing.assert_allclose(gaps[:3], 1.0, atol=1e-6)

@@ -65,7 +65,8 @@ def test_go_through_the_grass_takes_the_grass_and_caution_keeps_off_it():
     cfg = CostConfig(free_cost=0.5)       # plain floor is not free
     planner = FMMPlanner()
     through = planner.plan_to_point(build_cost_map(m, {"grass": 0.0}, cfg), (-3, 0), (3, 0))
-    assert _fraction_on(through, grass) > 0.55 and through.length_m > 6.2 and through.path_xy[:, 1].max() > 0.6
+    assert _fraction_on(through, grass) > 0.55 and through.length_m > 6.2
+    assert through.path_xy[:, 1].max() > 0.6
     cautious = planner.plan_to_point(build_cost_map(m, {"grass": 0.9}, cfg), (-3, 0), (3, 0))
     assert _fraction_on(cautious, grass) == 0.0 and cautious.length_m == pytest.approx(6.0, abs=0.1)
     assert through.cost_m < cautious.cost_m

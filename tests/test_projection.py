@@ -9,8 +9,13 @@ from quadrupedgpt.errors import PerceptionError
 from quadrupedgpt.mapping.geometry import MapGeometry, Pose2D
 from quadrupedgpt.mapping.gridworld import GridWorld, look_pose
 from quadrupedgpt.perception.frame import CameraIntrinsics, RGBDFrame
-from quadrupedgpt.perception.projection import (ProjectionConfig, PointCloud, columns, frame_to_points,
-                                                voxelize)
+from quadrupedgpt.perception.projection import (
+    PointCloud,
+    ProjectionConfig,
+    columns,
+    frame_to_points,
+    voxelize,
+)
 
 K = CameraIntrinsics(width=8, height=6, fx=4.0, fy=4.0, cx=3.5, cy=2.5)
 

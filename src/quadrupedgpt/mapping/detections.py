@@ -7,8 +7,8 @@ different attributes (blue clothes and red clothes).
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Mapping, Sequence, Union
 
 import numpy as np
 
@@ -25,7 +25,7 @@ class Detection:
     attributes: Mapping[str, str] = field(default_factory=dict)
 
 
-Detections = Union[Mapping[str, np.ndarray], Sequence[Detection], None]
+Detections = Mapping[str, np.ndarray] | Sequence[Detection] | None
 
 
 def as_detections(detections: Detections, image_shape: tuple[int, int],
@@ -44,11 +44,13 @@ def as_detections(detections: Detections, image_shape: tuple[int, int],
     out: list[Detection] = []
     for d in items:
         if not isinstance(d, Detection):
-            raise PerceptionError(f"detections must be a {{category: mask}} dict or Detection list, got {d!r}")
+            raise PerceptionError(f"detections must be a {{category: mask}} dict or a Detection list, "
+                                  f"got {d!r}")
         name = normalise_category(d.category)
         mask = np.asarray(d.mask)
         if mask.shape != tuple(image_shape):
-            raise PerceptionError(f"mask of {name!r} has shape {mask.shape}, the depth image {tuple(image_shape)}")
+            raise PerceptionError(f"mask of {name!r} has shape {mask.shape}, "
+                                  f"the depth image {tuple(image_shape)}")
         if mask.dtype != bool:
             if not np.issubdtype(mask.dtype, np.number) or not np.all(np.isfinite(mask)):
                 raise PerceptionError(f"mask of {name!r} must be bool (or 0/1 numbers), got {mask.dtype}")

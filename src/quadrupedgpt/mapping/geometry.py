@@ -31,7 +31,7 @@ class Pose2D:
         return np.array([self.x, self.y])
 
     @classmethod
-    def from_matrix(cls, T: np.ndarray) -> "Pose2D":
+    def from_matrix(cls, T: np.ndarray) -> Pose2D:
         """The planar part of a 4x4 pose whose x axis is the body's forward axis (world z up)."""
         T = np.asarray(T, dtype=float)
         return cls(float(T[0, 3]), float(T[1, 3]), math.atan2(T[1, 0], T[0, 0]))
@@ -80,7 +80,7 @@ class MapGeometry:
         return np.stack([self.origin.x + c * x - s * y, self.origin.y + s * x + c * y], axis=-1)
 
     def world_to_rc(self, xy: np.ndarray) -> np.ndarray:
-        """World ``(..., 2)`` -> continuous cell coordinates ``(..., 2)`` as (row, col), centres at integers."""
+        """World ``(..., 2)`` -> continuous (row, col) cell coordinates ``(..., 2)``, centres at integers."""
         m = self.world_to_map(xy) / self.cell_size_m + 0.5 * self.size_cells - 0.5
         return np.stack([m[..., 1], m[..., 0]], axis=-1)
 

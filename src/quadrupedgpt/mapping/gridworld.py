@@ -18,7 +18,8 @@ import numpy as np
 from quadrupedgpt.perception.frame import CameraIntrinsics, RGBDFrame
 
 
-def look_pose(x: float, y: float, yaw: float, height_m: float = 0.4, pitch_down_rad: float = 0.25) -> np.ndarray:
+def look_pose(x: float, y: float, yaw: float, height_m: float = 0.4,
+              pitch_down_rad: float = 0.25) -> np.ndarray:
     """cam_to_world (4, 4) of a camera at (x, y, height) looking along ``yaw``, tilted down by the pitch;
     optical frame x right, y down, z forward."""
     cy, sy, cp, sp = math.cos(yaw), math.sin(yaw), math.cos(pitch_down_rad), math.sin(pitch_down_rad)
@@ -122,7 +123,8 @@ class GridWorld:
         palette[0] = (200, 200, 200)
         rgb = palette[np.clip(ids, 0, None)]
         labels = {i: (c, i, self.attributes.get(i, {})) for i, c in self.categories.items()}
-        return RGBDFrame(rgb, depth, intr, np.asarray(cam_to_world, float), time_s, ids.astype(np.int32), labels)
+        T = np.asarray(cam_to_world, float)
+        return RGBDFrame(rgb, depth, intr, T, time_s, ids.astype(np.int32), labels)
 
     def masks(self, frame: RGBDFrame) -> tuple[dict[str, np.ndarray], dict[str, dict[str, str]]]:
         """Oracle masks per category from the frame's seg ids, and each category's attributes."""

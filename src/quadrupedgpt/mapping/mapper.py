@@ -12,8 +12,8 @@ one detection for the :class:`~quadrupedgpt.mapping.memory.InstanceMemory`.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Mapping
 
 import numpy as np
 from scipy import ndimage
@@ -24,8 +24,13 @@ from quadrupedgpt.mapping.geometry import MapGeometry, Pose2D
 from quadrupedgpt.mapping.instance_map import InstanceMap
 from quadrupedgpt.mapping.memory import InstanceMemory, MemoryConfig, View
 from quadrupedgpt.perception.frame import RGBDFrame
-from quadrupedgpt.perception.projection import (ProjectionConfig, check_frame, columns, frame_to_points,
-                                                voxelize)
+from quadrupedgpt.perception.projection import (
+    ProjectionConfig,
+    check_frame,
+    columns,
+    frame_to_points,
+    voxelize,
+)
 
 
 @dataclass(frozen=True)
@@ -39,6 +44,7 @@ class MapperConfig:
     explored_closing_cells: int = 2
     robot_radius_m: float = 0.3
     min_detection_cells: int = 2
+    fill_gaps_cells: int = 2      # closing of each detection's cells: far points land cells apart
     crop_max_px: int = 64
 
     def __post_init__(self) -> None:
@@ -78,7 +84,7 @@ class Mapper:
 
     @classmethod
     def at_start(cls, start: Pose2D, size_cells: int = 400, cell_size_m: float = 0.05,
-                 config: MapperConfig = MapperConfig()) -> "Mapper":
+                 config: MapperConfig = MapperConfig()) -> Mapper:
         """A map centred on the robot's start pose, its x axis along the start heading (paper)."""
         return cls(MapGeometry(size_cells, cell_size_m, start), config)
 
@@ -149,7 +155,23 @@ class Mapper:
         for k in range(1, n + 1):
             mine = lab == k
             if mine.sum() >= self.config.min_detection_cells:
-                yield cells[mine], pixels[point_lab == k]
+                yield self._closed(cells[mine]), pixels[point_lab == k]
+
+    def _closed(self, cells: np.ndarray) -> np.ndarray:
+        """Fill gaps of up to ``2 fill_gaps_cells`` cells inside one detection (binary closing)."""
+        k = self.config.fill_gaps_cells
+        if k <= 0:
+            return cells
+        M = self.map.geometry.size_cells
+        r, c = np.divmod(cells, M)
+        r0, c0 = int(r.min()) - k, int(c.min()) - k
+        win = np.zeros((int(r.max()) - r0 + 1 + k, int(c.max()) - c0 + 1 + k), bool)
+        win[r - r0, c - c0] = True
+        win = ndimage.binary_closing(win, np.ones((3, 3), bool), iterations=k)
+        wr, wc = np.nonzero(win)
+        rr, cc = wr + r0, wc + c0
+        ok = (rr >= 0) & (rr < M) & (cc >= 0) & (cc < M)
+        return rr[ok] * M + cc[ok]
 
     def _view(self, frame: RGBDFrame, pixels: np.ndarray, width: int) -> View:
         v, u = np.divmod(pixels, width)

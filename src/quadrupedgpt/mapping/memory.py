@@ -12,8 +12,8 @@ channel of the :class:`~quadrupedgpt.mapping.instance_map.InstanceMap`.
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Mapping
 
 import numpy as np
 from scipy import ndimage
@@ -100,7 +100,8 @@ class InstanceMemory:
         cells = np.unique(np.asarray(cells, dtype=np.int64))
         M = self.map.geometry.size_cells
         if cells.size == 0 or cells[0] < 0 or cells[-1] >= M * M:
-            raise PerceptionError(f"a detection of {category!r} needs map cells in [0, {M * M}), got {cells.size}")
+            raise PerceptionError(f"a detection of {category!r} needs map cells in [0, {M * M}), "
+                                  f"got {cells.size} cells")
         channel = self.map.channel(category).reshape(-1)
         hits = np.unique(channel[self._dilated(cells)])
         hits = [int(h) for h in hits if h > 0]

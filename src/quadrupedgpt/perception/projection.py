@@ -32,7 +32,8 @@ class ProjectionConfig:
 
     def __post_init__(self) -> None:
         if not (0 <= self.min_depth_m < self.max_depth_m and math.isfinite(self.max_depth_m)):
-            raise PerceptionError(f"need 0 <= min_depth_m < max_depth_m, got {self.min_depth_m}, {self.max_depth_m}")
+            raise PerceptionError(f"need 0 <= min_depth_m < max_depth_m, "
+                                  f"got {self.min_depth_m}, {self.max_depth_m}")
         if not self.min_z_m < self.max_z_m:
             raise PerceptionError(f"need min_z_m < max_z_m, got {self.min_z_m}, {self.max_z_m}")
         if not self.voxel_size_m > 0:
@@ -116,7 +117,8 @@ class Voxels:
         return int(self.rows.shape[0])
 
 
-def voxelize(cloud: PointCloud, geometry: MapGeometry, config: ProjectionConfig = ProjectionConfig()) -> Voxels:
+def voxelize(cloud: PointCloud, geometry: MapGeometry,
+             config: ProjectionConfig = ProjectionConfig()) -> Voxels:
     """Bin world points into map cells (x, y) and height layers of ``config.voxel_size_m`` (z)."""
     if len(cloud) == 0:
         e = np.zeros(0, np.int64)

@@ -10,9 +10,9 @@ reached within ``success_radius_m`` of the goal object's nearest cell (or the go
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import Mapping
 
 import numpy as np
 from scipy import ndimage
@@ -98,7 +98,8 @@ class Navigator:
         g = self.map.geometry
         if self.goal.xy is not None:
             if not g.contains_world(np.asarray(self.goal.xy, float)):
-                raise PlanningError(f"goal point {tuple(self.goal.xy)} is not on the map (+-{g.half_extent_m:.1f} m)")
+                raise PlanningError(f"goal point {tuple(self.goal.xy)} is not on the map "
+                                    f"(+-{g.half_extent_m:.1f} m)")
             cells = np.zeros(g.shape, bool)
             cells[tuple(self.map.cell_of(np.asarray(self.goal.xy, float)))] = True
             return cells, None
@@ -117,7 +118,8 @@ class Navigator:
         g, cfg = self.map.geometry, self.config
         xy = np.array([pose.x, pose.y], float)
         if not (np.all(np.isfinite(xy)) and g.contains_world(xy)):
-            raise PlanningError(f"robot pose ({pose.x}, {pose.y}) is not on the map (+-{g.half_extent_m:.1f} m)")
+            raise PlanningError(f"robot pose ({pose.x}, {pose.y}) is not on the map "
+                                f"(+-{g.half_extent_m:.1f} m)")
         cost_map = build_cost_map(self.map, costs, cfg.cost)
         robot_rc = g.world_to_rc(xy)
         goal_cells, inst = self._goal_cells()
@@ -132,8 +134,10 @@ class Navigator:
             try:
                 plan = self.planner.plan(cost_map, xy, targets)
             except PlanningError as exc:
-                return NavStep(NavStatus.UNREACHABLE, None, goal_xy, None, cost_map, iid, f"{self._name()}: {exc}")
-            return NavStep(NavStatus.TO_GOAL, plan.lookahead(xy, cfg.lookahead_m), goal_xy, plan, cost_map, iid,
+                return NavStep(NavStatus.UNREACHABLE, None, goal_xy, None, cost_map, iid,
+                               f"{self._name()}: {exc}")
+            waypoint = plan.lookahead(xy, cfg.lookahead_m)
+            return NavStep(NavStatus.TO_GOAL, waypoint, goal_xy, plan, cost_map, iid,
                            f"{self._name()} at ({goal_xy[0]:.2f}, {goal_xy[1]:.2f}) m")
         return self._explore(xy, robot_rc, cost_map)
 
@@ -143,7 +147,8 @@ class Navigator:
             trc = g.world_to_rc(self._explore_target)
             if math.hypot(*(trc - robot_rc)) * g.cell_size_m <= cfg.visited_radius_m:
                 self._visited |= self._disc(trc, cfg.visited_radius_m)
-        front = frontier_mask(self.map.explored, ~cost_map.impassable, cfg.frontier_min_cells) & ~self._visited
+        front = frontier_mask(self.map.explored, ~cost_map.impassable, cfg.frontier_min_cells)
+        front &= ~self._visited
         if not front.any():
             return NavStep(NavStatus.EXHAUSTED, cost_map=cost_map,
                            message=f"{self._name()} not in memory and no frontier left to explore")
@@ -153,7 +158,8 @@ class Navigator:
             return NavStep(NavStatus.EXHAUSTED, cost_map=cost_map,
                            message=f"{self._name()} not in memory and no reachable frontier ({exc})")
         self._explore_target = plan.target_xy
-        return NavStep(NavStatus.EXPLORING, plan.lookahead(xy, cfg.lookahead_m), plan.target_xy, plan, cost_map,
+        waypoint = plan.lookahead(xy, cfg.lookahead_m)
+        return NavStep(NavStatus.EXPLORING, waypoint, plan.target_xy, plan, cost_map,
                        None, f"{self._name()} not in memory; exploring the nearest frontier")
 
     def _name(self) -> str:

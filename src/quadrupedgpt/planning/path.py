@@ -108,7 +108,8 @@ def descend(T: np.ndarray, passable: np.ndarray, start_rc: np.ndarray, goal_rc: 
             q = p - step_cells * g / n
             qc = (int(round(q[0])), int(round(q[1])))
             if (0 <= qc[0] < M and 0 <= qc[1] < N and T[qc] < T[cur]
-                    and passable[cur] and passable[qc] and passable[cur[0], qc[1]] and passable[qc[0], cur[1]]):
+                    and passable[cur] and passable[qc]
+                    and passable[cur[0], qc[1]] and passable[qc[0], cur[1]]):
                 # a step of at most one cell stays in the 2 x 2 cells spanned by cur and qc
                 p = q
                 pts.append(p.copy())

@@ -82,7 +82,8 @@ class FMMPlanner:
         r = self.config.clear_radius_m / g.cell_size_m
         k = int(math.ceil(r)) + 1
         ri, ci = (int(round(v)) for v in start_rc)
-        r0, r1, c0, c1 = max(ri - k, 0), min(ri + k + 1, g.size_cells), max(ci - k, 0), min(ci + k + 1, g.size_cells)
+        M = g.size_cells
+        r0, r1, c0, c1 = max(ri - k, 0), min(ri + k + 1, M), max(ci - k, 0), min(ci + k + 1, M)
         rr, cc = np.mgrid[r0:r1, c0:c1]
         disc = np.hypot(rr - start_rc[0], cc - start_rc[1]) <= max(r, 0.75)
         win = cost_map.cost[r0:r1, c0:c1]
@@ -146,6 +147,7 @@ class FMMPlanner:
             path_rc = np.vstack([plan.path_rc[:-1], rc[None]])
             weight = 1.0 / speed_from_cost(cost_map.cost, self.config.min_speed)
             s = g.cell_size_m
-            return Plan(g.rc_to_world(path_rc), path_rc, path_length(path_rc) * s, path_cost(path_rc, weight) * s,
+            return Plan(g.rc_to_world(path_rc), path_rc, path_length(path_rc) * s,
+                        path_cost(path_rc, weight) * s,
                         goal_xy.copy(), plan.travel_time)
         return plan

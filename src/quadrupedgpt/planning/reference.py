@@ -22,11 +22,10 @@ def _offsets(radius: int) -> list[tuple[int, int]]:
             if (dr or dc) and math.gcd(abs(dr), abs(dc)) == 1]
 
 
-def reference_cost(weight: np.ndarray, start: tuple[int, int], goal: tuple[int, int], radius: int = 4) -> float:
-    """Least ``∫ w ds`` (in cells) from cell ``start`` to cell ``goal``; ``w = inf`` marks impassable.
-
-    Raises :class:`PlanningError` if the goal cannot be reached.
-    """
+def reference_path(weight: np.ndarray, start: tuple[int, int], goal: tuple[int, int],
+                   radius: int = 4) -> tuple[float, np.ndarray]:
+    """Least ``∫ w ds`` (in cells) from cell ``start`` to cell ``goal`` and its cells ``(K, 2)``;
+    ``w = inf`` marks impassable. Raises :class:`PlanningError` if the goal cannot be reached."""
     w = np.asarray(weight, float)
     M, N = w.shape
     idx = np.arange(M * N).reshape(M, N)
@@ -43,9 +42,22 @@ def reference_cost(weight: np.ndarray, start: tuple[int, int], goal: tuple[int, 
         rows.append(idx[i0:i1, j0:j1][ok])
         cols.append(idx[i0 + dr:i1 + dr, j0 + dc:j1 + dc][ok])
         vals.append(total[ok])
-    graph = coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(M * N, M * N))
-    dist = dijkstra(graph.tocsr(), indices=idx[start], min_only=True)
+    edges = (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols)))
+    graph = coo_matrix(edges, shape=(M * N, M * N))
+    dist, pred = dijkstra(graph.tocsr(), indices=idx[start], return_predecessors=True)
     d = float(dist[idx[goal]])
     if not math.isfinite(d):
         raise PlanningError(f"reference: cell {goal} cannot be reached from {start}")
-    return d
+    chain = [idx[goal]]
+    while chain[-1] != idx[start]:
+        chain.append(pred[chain[-1]])
+    return d, np.array(np.divmod(np.array(chain[::-1]), N)).T
+
+
+def reference_cost(weight: np.ndarray, start: tuple[int, int], goal: tuple[int, int],
+                   radius: int = 4) -> float:
+    """Least ``∫ w ds`` (in cells) from cell ``start`` to cell ``goal``; ``w = inf`` marks impassable.
+
+    Raises :class:`PlanningError` if the goal cannot be reached.
+    """
+    return reference_path(weight, start, goal, radius)[0]

@@ -1,0 +1,63 @@
+"""Integration: a rendered MuJoCo world (the paper's stairs-detour scenario), the oracle segmenter,
+the mapper and the navigator, from scripted camera poses to a safe and a fast path."""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import numpy as np
+import pytest
+
+from quadrupedgpt.mapping.geometry import Pose2D
+from quadrupedgpt.mapping.mapper import Mapper
+from quadrupedgpt.perception.camera import Camera
+from quadrupedgpt.perception.oracle import OracleSegmenter
+from quadrupedgpt.planning.navigator import NavGoal, Navigator, NavStatus
+from quadrupedgpt.world.poses import scripted_poses
+from quadrupedgpt.world.scenarios import make_world
+
+
+def _dense(path_xy: np.ndarray) -> np.ndarray:
+    return np.vstack([a + np.outer(np.linspace(0, 1, 200, endpoint=False), b - a)
+                      for a, b in zip(path_xy[:-1], path_xy[1:])] + [path_xy[-1:]])
+
+
+@pytest.fixture(scope="module")
+def mapped():
+    world = make_world("stairs_detour")
+    model = world.build()
+    x, y, yaw = world.spec.markers["start"]
+    mapper = Mapper.at_start(Pose2D(x, y, yaw))
+    seg = OracleSegmenter()
+    names = ["stairs", "ball", "box", "plant", "cabinet", "wall"]
+    with Camera(model, world.label_table(model), width=160, height=120) as cam:
+        for T in scripted_poses(world, spacing_m=2.5, n_yaw=6, height_m=0.5, pitch_down_deg=20):
+            frame = cam.render(cam_to_world=T)
+            mapper.update(frame, seg.segment(frame, names))
+    return world, mapper, Pose2D(x, y, yaw)
+
+
+def test_rendered_world_maps_the_ball_once_where_it_is(mapped):
+    world, mapper, _ = mapped
+    [ball] = mapper.memory.find("ball")
+    [truth] = world.footprints("ball").values()
+    xy = mapper.map.geometry.rc_to_world(ball.centroid_rc(mapper.map.geometry.size_cells))
+    assert np.hypot(*(xy - truth.centroid_xy)) <= 0.1
+
+
+def test_safe_costs_detour_round_the_stairs_and_hurry_costs_cross_them(mapped):
+    world, mapper, start = mapped
+    [stairs] = world.footprints("stairs").values()
+    nav = Navigator(mapper.map, mapper.memory)
+    nav.set_goal(NavGoal("ball"))
+    safe = nav.step(start, {"stairs": 1.0, "wall": 1.0})
+    fast = nav.step(start, {"stairs": 0.1, "wall": 1.0})
+    assert safe.status is NavStatus.TO_GOAL and fast.status is NavStatus.TO_GOAL
+    assert stairs.distance(_dense(safe.plan.path_xy)).min() >= 0.25     # robot radius 0.3, 5 cm cells
+    assert stairs.contains(_dense(fast.plan.path_xy)).mean() > 0.2
+    assert fast.plan.length_m < safe.plan.length_m - 0.5
+    [ball] = world.footprints("ball").values()
+    for step in (safe, fast):
+        assert ball.distance(step.plan.path_xy[-1:])[0] <= 0.5           # ends within the success radius
