@@ -25,6 +25,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
 BENCHMARKS: dict[str, tuple[str, str]] = {
     "locomotion": ("quadrupedgpt.bench.locomotion", "the four locomotion metrics on the benchmark terrains"),
     "speed": ("quadrupedgpt.bench.speed", "simulation + controller speed against raw mj_step and real time"),
+    "planning": ("quadrupedgpt.bench.planning", "fast-marching path cost/length vs optimum, time per plan and map update"),
     "instructions": ("quadrupedgpt.bench.instructions", "instruction decomposition against the gold set"),
 }
 
