@@ -73,6 +73,9 @@ def test_match_sim_terrain(plain, text, terrain):
 
 
 def test_every_benchmark_terrain_has_sensible_levels(plain):
+    from quadrupedgpt.reasoning.offline.locomotion import LEVEL_TABLE
+
+    assert set(LEVEL_TABLE) == set(SIM_TERRAINS)  # one row per terrain of quadrupedgpt.terrain
     locs = {t: plain.locate_ranges(t.replace("_", " ")) for t in SIM_TERRAINS}
     assert locs["upward_stairs"].levels["swing_height_m"].index > locs["flat"].levels["swing_height_m"].index
     assert locs["upward_stairs"].levels["step_freq_hz"] == Level.LOW

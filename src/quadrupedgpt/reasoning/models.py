@@ -11,15 +11,10 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from quadrupedgpt.behavior import NUMERIC_PARAMS, PARAM_SPECS, BehaviorParams, Gait, Level
 from quadrupedgpt.skills.registry import SkillCall
+from quadrupedgpt.terrain.registry import TERRAIN_NAMES
 
-# The benchmark terrains that ``match_sim_terrain`` may answer. This is the one list in the reasoning
-# package; it mirrors the names of ``quadrupedgpt.terrain`` (flat plus the paper's five). When that
-# package exports its own list, import it here instead.
-SIM_TERRAINS: tuple[str, ...] = (
-    "flat", "uphill_slope", "downhill_slope", "upward_stairs", "downward_stairs", "uneven_ground",
-)
-SimTerrain = Literal["flat", "uphill_slope", "downhill_slope", "upward_stairs", "downward_stairs",
-                     "uneven_ground"]
+#: The benchmark terrains that ``match_sim_terrain`` may answer: the terrain package's registry.
+SIM_TERRAINS: tuple[str, ...] = TERRAIN_NAMES
 FallbackPolicy = Literal["medium", "full"]
 
 
@@ -137,8 +132,15 @@ class NavigationTarget(BaseModel):
 class TerrainMatch(BaseModel):
     """The benchmark terrain closest to a described (or seen) real scene."""
 
-    terrain: SimTerrain
+    terrain: str
     reason: str = ""
+
+    @field_validator("terrain")
+    @classmethod
+    def _known(cls, v: str) -> str:
+        if v not in SIM_TERRAINS:
+            raise ValueError(f"terrain must be one of {list(SIM_TERRAINS)}")
+        return v
 
 
 class Plan(BaseModel):

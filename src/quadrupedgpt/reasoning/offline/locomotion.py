@@ -20,7 +20,7 @@ from __future__ import annotations
 import re
 
 from quadrupedgpt.behavior import Gait, Level
-from quadrupedgpt.reasoning.models import SIM_TERRAINS, RangeLocation, TerrainMatch
+from quadrupedgpt.reasoning.models import RangeLocation, TerrainMatch
 
 L = Level
 _P = ("body_height_m", "step_freq_hz", "body_pitch_rad", "swing_height_m", "stance_width_m")
@@ -49,7 +49,6 @@ _DOWN = re.compile(r"\b(down|downward|downwards|downhill|descend|descending|decl
 _UNEVEN = re.compile(r"\b(uneven|rough|rocky|rocks|bumpy|gravel|rubble|stones?|pebbles?|grass|grassy|"
                      r"lawn|sand|sandy|mattress|soft|foam|cushion|mud|muddy|snow|roots|irregular|"
                      r"broken|bumps|potholes?|debris|forest|trail)\b")
-assert set(LEVEL_TABLE) == set(SIM_TERRAINS)
 
 
 def classify(description: str) -> tuple[str, str]:
