@@ -27,6 +27,7 @@ BENCHMARKS: dict[str, tuple[str, str]] = {
     "speed": ("quadrupedgpt.bench.speed", "simulation + controller speed against raw mj_step and real time"),
     "planning": ("quadrupedgpt.bench.planning", "fast-marching path cost/length vs optimum, time per plan and map update"),
     "instructions": ("quadrupedgpt.bench.instructions", "instruction decomposition against the gold set"),
+    "mapping": ("quadrupedgpt.bench.mapping", "2D instance map vs ground truth on generated worlds (IoU, counts, centroids)"),
 }
 
 
