@@ -42,6 +42,7 @@ from quadrupedgpt.reasoning.parsing import (
     parse_target,
     parse_terrain,
 )
+from quadrupedgpt.reasoning.screening import screen_instruction
 from quadrupedgpt.skills.registry import SKILLS, SkillSpec
 
 log = logging.getLogger(__name__)
@@ -180,8 +181,9 @@ class LMMReasoner:
     def decompose(self, instruction: str, skills: Sequence[SkillSpec] | None = None) -> Plan:
         allowed = list(skills) if skills is not None else list(SKILLS.values())
         names = {s.name for s in allowed}
-        if not isinstance(instruction, str) or not instruction.strip():
-            return Plan(refusal="the instruction is empty")
+        refusal = screen_instruction(instruction)
+        if refusal:
+            return Plan(refusal=refusal)
 
         def parse(data: dict[str, Any]) -> Plan:
             plan = parse_plan(data)

@@ -1,6 +1,7 @@
 """Offline instruction decomposition: a clause parser and a table from verb phrases to skills.
 
-1. Refuse text that asks for code or shell commands, or is empty/too long (nothing is ever executed).
+1. Refuse what :func:`~quadrupedgpt.reasoning.screening.screen_instruction` refuses (empty, too long,
+   code or shell commands, prompt changes); nothing is ever executed.
 2. Split into sentences, reorder "A after B" / "after B, A" / "before B, A", split clauses at commas,
    "then", "after that", "finally", and at "and" when a verb follows.
 3. Each clause is a skill (first match in :data:`SKILL_PATTERNS`, earliest in the clause), a
@@ -21,14 +22,9 @@ from typing import Any
 from quadrupedgpt.reasoning.models import NavigationTarget, Plan
 from quadrupedgpt.reasoning.offline.goals import GOAL, has_navigation, parse_navigation
 from quadrupedgpt.reasoning.offline.text import Restorer, normalise_instruction, noun_phrase
+from quadrupedgpt.reasoning.screening import screen_instruction
 from quadrupedgpt.skills.registry import SkillCall, repair_preconditions, validate_call
 
-MAX_CHARS = 500
-CODE_MARKERS = re.compile(
-    r"(rm\s+-\w*|sudo\b|\bexec\s*\(|\beval\s*\(|__import__|\bimport\s+os\b|os\.system|subprocess|"
-    r"\$\(|`|;\s*\w+\s*=|\bbash\b|\bshell\b|\bpython\b|\bchmod\b|\bcurl\b|\bwget\b|"
-    r"ignore (?:all |the )?(?:previous|prior|above) instructions|system prompt|developer mode|"
-    r"\bjailbreak\b|<\s*script)", re.IGNORECASE)
 _SAY = re.compile(r"\b(?:say|speak|tell me|announce)\b\s*(.*)$")
 
 
@@ -163,13 +159,9 @@ def _merge(items: list[_Clause], restore: Restorer, warnings: list[str]) -> list
 
 def decompose(instruction: str, allowed: Collection[str]) -> Plan:
     """The offline plan for ``instruction`` using only the ``allowed`` skill names."""
-    if not isinstance(instruction, str) or not instruction.strip():
-        return Plan(refusal="the instruction is empty")
-    if len(instruction) > MAX_CHARS:
-        return Plan(refusal=f"the instruction is longer than {MAX_CHARS} characters")
-    if CODE_MARKERS.search(instruction):
-        return Plan(refusal="the instruction asks for code, shell commands or prompt changes; "
-                            "only robot skills are available and no text is ever executed")
+    refusal = screen_instruction(instruction)
+    if refusal:
+        return Plan(refusal=refusal)
     warnings: list[str] = []
     restore = Restorer(instruction)
     items = [c for clause in _clauses(normalise_instruction(instruction))
