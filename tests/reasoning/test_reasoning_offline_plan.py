@@ -41,6 +41,10 @@ def test_paper_example(offline):
     ("go to the sofa without stepping on the mattress", ("sofa", None, None), [], ["mattress"], False),
     ("cross the gravel to reach the 3rd grey box", ("box", "grey", 3), ["gravel"], [], False),
     ("walk through the grass", None, ["grass"], [], False),
+    ("go to the 5th chair", ("chair", None, 5), [], [], False),
+    ("find the café table", ("table", None, None), [], [], False),
+    ("go to the table and the chair", ("table", None, None), [], [], False),
+    ("find it", None, [], [], False),
     ("carefully head to the door, avoid the stairs and the slope", ("door", None, None), [],
      ["stairs", "slope"], True),
 ])

@@ -119,6 +119,13 @@ class Goal(BaseModel):
     attributes: list[str] = Field(default_factory=list, max_length=10)
     phrase: str = Field(default="", max_length=120)
 
+    @field_validator("ordinal")
+    @classmethod
+    def _not_zeroth(cls, v: int | None) -> int | None:
+        if v == 0:
+            raise ValueError("ordinal counts from 1 (first); -1 is the last")
+        return v
+
 
 class NavigationTarget(BaseModel):
     """What ``parse_goal`` returns: the goal and the categories to go through or avoid."""

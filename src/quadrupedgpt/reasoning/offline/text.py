@@ -86,13 +86,14 @@ def phrase_until_boundary(text: str, start: int, stop_at_and: bool = False) -> t
 
 _REL = re.compile(r"\s+\b(next to|near|beside|behind|under|on top of|on|in front of|by|in|at|with|from|"
                   r"close to|inside|outside)\b\s+")
-_WORD = re.compile(r"[a-z0-9][a-z0-9'\-]*")
+_WORD = re.compile(r"[^\W_][\w'\-]*")
+_NUM_ORDINAL = re.compile(r"(\d{1,2})(?:st|nd|rd|th)")
 
 
 def noun_phrase(phrase: str) -> Goal | None:
     """Read ``the second big blue chair next to the table`` as a :class:`Goal`; None for pronouns
     or text that is not a plain noun phrase."""
-    phrase = phrase.strip(" ,.")
+    phrase = re.split(r"\s+(?:and|or)\s+", phrase.strip(" ,."))[0]  # "the table and the chair": the table
     attributes: list[str] = []
     m = _REL.search(" " + phrase + " ")
     if m:
@@ -108,8 +109,8 @@ def noun_phrase(phrase: str) -> Goal | None:
     for w in words:
         if w in DETERMINERS and not head:
             continue
-        if w in ORDINALS and not head:
-            ordinal = ORDINALS[w]
+        if (w in ORDINALS or _NUM_ORDINAL.fullmatch(w)) and not head:
+            ordinal = ORDINALS.get(w) or (int(w[:-2]) if 1 <= int(w[:-2]) <= 20 else None)
         elif w in COLORS and not head:
             color = COLORS[w]
         elif w in SIZES and not head:
