@@ -92,8 +92,8 @@ def test_malformed_json_then_wrong_types_then_valid(llm_server):
                       {"category": "wall", "cost": 1, "reason": "solid"}]}
     llm_server.push("{not json", json.dumps({"costs": [{"category": "grass", "cost": "low"}]}),
                     "Sure! ```json\n" + json.dumps(good) + "\n```")
-    costs = reasoner(llm_server).assign_costs(["grass", "wall"], "walk through the grass")
-    assert costs.as_dict() == {"grass": 0.0, "wall": 1.0}
+    costs = reasoner(llm_server).assign_costs(["Grass", "wall"], "walk through the grass")
+    assert costs.as_dict() == {"Grass": 0.0, "wall": 1.0}  # the caller's names come back
     feedback = llm_server.requests[1]["messages"]
     assert feedback[-2]["role"] == "assistant" and feedback[-2]["content"] == "{not json"
     assert "invalid JSON" in feedback[-1]["content"]

@@ -92,7 +92,8 @@ def parse_categories(data: dict[str, Any]) -> CategoryList:
 
 
 def parse_costs(data: dict[str, Any], categories: Sequence[str]) -> CostAssignment:
-    """A cost in [0, 1] for every asked category; extra names are dropped with a warning."""
+    """A cost in [0, 1] for every asked category (matched case-insensitively, returned under the
+    caller's own names); extra names are dropped with a warning."""
     raw = data.get("costs")
     if isinstance(raw, dict):  # {"grass": 0.2, ...} or {"grass": {"cost": .., "reason": ..}}
         raw = [{"category": k, **(v if isinstance(v, dict) else {"cost": v})} for k, v in raw.items()]
@@ -110,13 +111,14 @@ def parse_costs(data: dict[str, Any], categories: Sequence[str]) -> CostAssignme
         except ValidationError as exc:
             raise InvalidAnswer(f"costs entry {item.get('category')!r:.40}: {_first_error(exc)}") from None
         got[cc.category] = cc
-    wanted = [" ".join(c.strip().lower().split()) for c in categories]
-    missing = [c for c in wanted if c not in got]
+    asked = {" ".join(str(c).strip().lower().split()): str(c) for c in categories}
+    missing = [c for c in asked if c not in got]
     if missing:
         raise InvalidAnswer(f"no cost given for {missing}")
-    extra = sorted(set(got) - set(wanted))
+    extra = sorted(set(got) - set(asked))
     warnings = [f"dropped costs for categories that were not asked: {extra}"] if extra else []
-    return CostAssignment(costs=[got[c] for c in wanted], warnings=warnings)
+    costs = [got[key].model_copy(update={"category": name.strip()[:60] or key}) for key, name in asked.items()]
+    return CostAssignment(costs=costs, warnings=warnings)
 
 
 def parse_target(data: dict[str, Any]) -> NavigationTarget:
