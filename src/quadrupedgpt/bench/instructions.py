@@ -142,11 +142,12 @@ def report(outcomes: Sequence[Outcome], backend: str, command: str) -> str:
     for cat in dict.fromkeys(o.category for o in outcomes):
         sub = summarise([o for o in outcomes if o.category == cat])
         lines.append(f"| {cat} | {sub['n']} | {sub['exact']:.1%} | {sub['edit_distance']:.3f} |")
-    lines += ["", "The shipped set (``reasoning/data/instructions.jsonl``) was written for this project together",
+    lines += ["", "The shipped set (`reasoning/data/instructions.jsonl`) was written for this project together",
               "with the offline reasoner's rules, so offline figures on it show coverage of that phrasing, not",
-              "generalisation; ``benchmarks/data/heldout.jsonl`` was written after the rules were frozen.",
-              "Gold conventions: the robot starts standing, ``stand_up`` is part of the gold wherever a skill",
-              "needs standing, category names are the lexicon's canonical names, refusals have no skills."]
+              "generalisation; `benchmarks/data/heldout.jsonl` was written after the rules and not used to",
+              "change them. Gold conventions: the robot starts standing, `stand_up` is part of the gold",
+              "wherever a skill needs standing, category names are the lexicon's canonical names, refusals",
+              "have no skills."]
     misses = [o for o in outcomes if not o.exact]
     lines += ["", "## Mismatches", ""] + (["none"] if not misses else [
         "| id | instruction | predicted | note |", "|---|---|---|---|"] + [
