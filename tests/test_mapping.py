@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy import ndimage
 
 from quadrupedgpt.errors import PerceptionError
 from quadrupedgpt.mapping.detections import Detection
@@ -33,10 +34,6 @@ def _observe(mapper, world, pose, cam_h=1.0, pitch=0.6):
     return mapper.update(frame, masks, robot_pose=pose, attributes=attrs)
 
 
-def _iou(a: np.ndarray, b: np.ndarray) -> float:
-    return len(np.intersect1d(a, b)) / len(np.union1d(a, b))
-
-
 def test_one_object_seen_from_four_sides_is_one_instance():
     w = _world()
     box = w.add("box", 0.0, 0.0, 0.6, 0.4, 0.4, colour="red")
@@ -48,7 +45,13 @@ def test_one_object_seen_from_four_sides_is_one_instance():
     assert len(m.memory) == 1 and len(found) == 1
     inst = found[0]
     assert len(inst.views) == 4 and inst.attribute("colour") == "red"
-    assert _iou(inst.cells, _map_cells(w, box)) >= 0.8
+    truth = _map_cells(w, box)
+    assert len(np.intersect1d(inst.cells, truth)) >= 0.9 * truth.size        # the top and sides are covered
+    # the faces lie on cell borders, so a mapped cell may be the truth's neighbour, never further out
+    grown = np.zeros(400 * 400, bool)
+    grown[truth] = True
+    grown = ndimage.binary_dilation(grown.reshape(400, 400), np.ones((3, 3), bool)).reshape(-1)
+    assert grown[inst.cells].all()
     assert (m.map.channel("box").reshape(-1)[inst.cells] == inst.id).all()
 
 

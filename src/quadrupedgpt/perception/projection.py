@@ -98,8 +98,14 @@ def frame_to_points(frame: RGBDFrame, config: ProjectionConfig = ProjectionConfi
     check_frame(frame)
     K = frame.intrinsics
     pc, pixels = backproject(frame.depth, K.fx, K.fy, K.cx, K.cy, config.min_depth_m, config.max_depth_m)
-    T = np.asarray(frame.cam_to_world, dtype=np.float32)
-    pw = pc @ T[:3, :3].T + T[:3, 3]
+    T = np.asarray(frame.cam_to_world, dtype=np.float64)
+    # p_w = R p_c + t, written out per axis: a (N, 3) x (3, 3) BLAS call is slower here than three
+    # fused multiply-adds and can stall on threads when the process is pinned to one core
+    x, y, z = pc[:, 0], pc[:, 1], pc[:, 2]
+    pw = np.empty_like(pc)
+    R = T.astype(np.float32)
+    for k in range(3):
+        pw[:, k] = x * R[k, 0] + y * R[k, 1] + z * R[k, 2] + R[k, 3]
     return PointCloud(pw, pixels, (K.height, K.width))
 
 
