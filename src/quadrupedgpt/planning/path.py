@@ -60,24 +60,25 @@ def path_length(path: np.ndarray) -> float:
     return float(np.hypot(*np.diff(np.asarray(path, float), axis=0).T).sum()) if len(path) > 1 else 0.0
 
 
-def _one_sided_gradient(T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """dT/dr, dT/dc with central differences where both neighbours are finite, else one-sided, else 0."""
-    grads = []
-    for axis in (0, 1):
-        Tp = np.full_like(T, np.inf)
-        Tm = np.full_like(T, np.inf)
-        sl = [slice(None)] * 2
-        sl[axis] = slice(0, -1)
-        dst_p = tuple(sl)
-        sl[axis] = slice(1, None)
-        src = tuple(sl)
-        Tp[dst_p] = T[src]          # T at +1
-        Tm[src] = T[dst_p]          # T at -1
-        fp, fm, f0 = np.isfinite(Tp), np.isfinite(Tm), np.isfinite(T)
-        with np.errstate(invalid="ignore"):
-            g = np.where(fp & fm, 0.5 * (Tp - Tm), np.where(fp, Tp - T, np.where(fm, T - Tm, 0.0)))
-        grads.append(np.where(f0 & np.isfinite(g), g, 0.0))
-    return grads[0], grads[1]
+def _gradient_at(T: np.ndarray, r: int, c: int) -> tuple[float, float]:
+    """(dT/dr, dT/dc) at cell (r, c): central differences where both neighbours are finite, else
+    one-sided, else 0 (impassable neighbours hold inf). Computed per visited cell, not for the map."""
+    M, N = T.shape
+    t0 = float(T[r, c])
+    out = []
+    for (pr, pc), (mr, mc), n in (((r + 1, c), (r - 1, c), M), ((r, c + 1), (r, c - 1), N)):
+        k = pr if pr != r else pc
+        tp = float(T[pr, pc]) if k < n else math.inf
+        tm = float(T[mr, mc]) if k - 2 >= 0 else math.inf
+        if math.isfinite(tp) and math.isfinite(tm):
+            out.append(0.5 * (tp - tm))
+        elif math.isfinite(tp):
+            out.append(tp - t0)
+        elif math.isfinite(tm):
+            out.append(t0 - tm)
+        else:
+            out.append(0.0)
+    return out[0], out[1]
 
 
 _NEIGHBOURS = [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)]
@@ -91,7 +92,6 @@ def descend(T: np.ndarray, passable: np.ndarray, start_rc: np.ndarray, goal_rc: 
     moves through cell centres to the lowest 8-neighbour (diagonals only between passable cells).
     """
     M, N = T.shape
-    gr, gc = _one_sided_gradient(T)
     p = np.asarray(start_rc, float)
     goal = np.asarray(goal_rc, float)
     pts = [p.copy()]
@@ -102,7 +102,7 @@ def descend(T: np.ndarray, passable: np.ndarray, start_rc: np.ndarray, goal_rc: 
         cur = (int(round(p[0])), int(round(p[1])))
         if T[cur] == 0.0 or math.hypot(*(p - goal)) <= stop_cells:
             break
-        g = np.array([gr[cur], gc[cur]])
+        g = np.array(_gradient_at(T, *cur))
         n = math.hypot(*g)
         if n > 0:
             q = p - step_cells * g / n
