@@ -10,12 +10,13 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import numpy as np
 import pytest
 
+from quadrupedgpt.mapping.detections import Detection
 from quadrupedgpt.mapping.geometry import Pose2D
 from quadrupedgpt.mapping.mapper import Mapper
 from quadrupedgpt.perception.camera import Camera
 from quadrupedgpt.perception.oracle import OracleSegmenter
 from quadrupedgpt.planning.navigator import NavGoal, Navigator, NavStatus
-from quadrupedgpt.world.poses import scripted_poses
+from quadrupedgpt.world.poses import STANDABLE, scripted_poses
 from quadrupedgpt.world.scenarios import make_world
 
 
@@ -61,3 +62,42 @@ def test_safe_costs_detour_round_the_stairs_and_hurry_costs_cross_them(mapped):
     [ball] = world.footprints("ball").values()
     for step in (safe, fast):
         assert ball.distance(step.plan.path_xy[-1:])[0] <= 0.5           # ends within the success radius
+
+
+def test_frontier_exploration_finds_the_ball_behind_the_wall_in_a_rendered_world():
+    from quadrupedgpt.perception.camera_pose import pose_from_yaw_pitch
+
+    world = make_world("frontier_wall")
+    model = world.build()
+    x, y, yaw = world.spec.markers["start"]
+    pose = Pose2D(x, y, yaw)
+    mapper = Mapper.at_start(pose)
+    nav = Navigator(mapper.map, mapper.memory)
+    nav.set_goal(NavGoal("ball", {"colour": "red"}))
+    seg, names = OracleSegmenter(), ["ball", "chair", "sofa", "table", "wall"]
+    costs = {"chair": 1.0, "sofa": 1.0, "table": 1.0, "wall": 1.0}
+    [ball] = world.footprints("ball").values()
+    statuses, visited = [], []
+    with Camera(model, world.label_table(model), width=120, height=90) as cam:
+        for _ in range(60):
+            T = pose_from_yaw_pitch((pose.x, pose.y, 0.34), pose.yaw, np.deg2rad(15))
+            frame = cam.render(cam_to_world=T)
+            # one detection per visible instance, its attributes (colour) from the oracle's labels
+            dets = [Detection(name, mask, frame.labels[uid][2])
+                    for name, per_uid in seg.segment_instances(frame, names).items()
+                    for uid, mask in per_uid.items()]
+            mapper.update(frame, dets, robot_pose=pose)
+            step = nav.step(pose, costs)
+            statuses.append(step.status)
+            if step.status is NavStatus.REACHED:
+                break
+            assert step.status in (NavStatus.EXPLORING, NavStatus.TO_GOAL), step.message
+            nxt = step.plan.lookahead(pose.xy, 0.6)
+            d = nxt - pose.xy
+            pose = Pose2D(nxt[0], nxt[1], float(np.arctan2(d[1], d[0])) if np.hypot(*d) > 1e-9 else pose.yaw)
+            visited.append(pose.xy)
+    assert statuses[0] is NavStatus.EXPLORING and statuses[-1] is NavStatus.REACHED
+    assert ball.distance(pose.xy[None])[0] <= 0.55
+    for inst in world.instances.values():          # the robot kept clear of walls and furniture
+        if inst.category not in STANDABLE:
+            assert inst.footprint.distance(np.array(visited)).min() > 0.2, inst.category

@@ -18,9 +18,12 @@ import shlex
 import time
 from pathlib import Path
 
+import mujoco
 import numpy as np
 
+from quadrupedgpt.bench.planning_rendered import stairs_detour_rows
 from quadrupedgpt.bench.planning_scenes import GEOMETRY, grid_scenes, room_poses, room_world
+from quadrupedgpt.errors import QuadrupedGPTError
 from quadrupedgpt.mapping.geometry import Pose2D
 from quadrupedgpt.mapping.gridworld import look_pose
 from quadrupedgpt.mapping.mapper import Mapper
@@ -81,18 +84,20 @@ def map_rows(repeats: int, out_dir: Path) -> dict:
     frames = [(p, world.render(intr, look_pose(p.x, p.y, p.yaw, 0.45, 0.35))) for p in room_poses()]
     masked = [(p, f, *world.masks(f)) for p, f in frames]
     mapper = Mapper.at_start(Pose2D(0.0, 0.0, 0.0))
-    times = []
+    times, again = [], []
     for p, f, masks, attrs in masked:
         t = time.perf_counter()
         mapper.update(f, masks, robot_pose=p, attributes=attrs)
         times.append(time.perf_counter() - t)
+        # the same frame fused again (a robot standing still): the least disturbed of a few runs
+        again.append(_timed_ms(lambda f=f, m=masks, p=p, a=attrs: mapper.update(f, m, p, a), 3)[1])
     nav = Navigator(mapper.map, mapper.memory)
     nav.set_goal(NavGoal("ball"))
     start = Pose2D(-5.0, 0.0, 0.0)
     out = {"frames": len(times), "update_ms_median": 1e3 * float(np.median(times)),
            "update_ms_p90": 1e3 * float(np.percentile(times, 90)),
            "update_ms_min": 1e3 * float(np.min(times)),
-           "instances": len(mapper.memory)}
+           "update_ms_median_of_per_frame_min": float(np.median(again)), "instances": len(mapper.memory)}
     for name, table in (("safe", SAFE), ("hurry", HURRY)):
         ms, ms_min, step = _timed_ms(lambda table=table: nav.step(start, table), repeats)
         out[f"navigator_step_ms_{name}"], out[f"navigator_step_ms_min_{name}"] = ms, ms_min
@@ -107,7 +112,12 @@ def map_rows(repeats: int, out_dir: Path) -> dict:
     return out
 
 
-def markdown(rows: list[dict], maps: dict, command: str, cores: str, load: str) -> str:
+def _table(d: dict) -> list[str]:
+    return ["| quantity | value |", "|---|---:|"] + [
+        f"| {k} | {v:.2f} |" if isinstance(v, float) else f"| {k} | {v} |" for k, v in d.items()]
+
+
+def markdown(rows: list[dict], maps: dict, rendered: dict, command: str, cores: str, load: str) -> str:
     head = (f"CPU affinity: {cores}; load average at the start {load}. Map 400 x 400 cells of 5 cm "
             "(20 m x 20 m); times are the median and the minimum of the repeats.")
     lines = ["# Planning benchmark", "", f"Command: `{command}`", "", head, "",
@@ -120,9 +130,16 @@ def markdown(rows: list[dict], maps: dict, command: str, cores: str, load: str) 
                      f"| {r['cost_ratio']:.4f} | {r['optimum']} |")
     note = ("Cost = weighted length ∫ ds / (1 - c) in m; 'reference' = 48-direction Dijkstra (about 1 % "
             "above the continuous optimum, so a ratio slightly below 1 is possible).")
-    lines += ["", note, "", "## Map update and navigator (ray-cast room, 320 x 240 frames, oracle masks)", "",
-              "| quantity | value |", "|---|---:|"]
-    lines += [f"| {k} | {v:.2f} |" if isinstance(v, float) else f"| {k} | {v} |" for k, v in maps.items()]
+    worst_plan = max(r["plan_ms"] for r in rows)
+    update = maps["update_ms_median"]
+    verdict = (f"Targets (issue 4): a map update per 320 x 240 frame <= 20 ms (median here {update:.1f} ms: "
+               f"{'met' if update <= 20 else 'missed'}); one plan over 20 m x 20 m <= 100 ms (slowest "
+               f"scene's median {worst_plan:.1f} ms: {'met' if worst_plan <= 100 else 'missed'}).")
+    lines += ["", note, "", verdict, "",
+              "## Map update and navigator (ray-cast room, 320 x 240 frames, oracle masks)", ""]
+    lines += _table(maps)
+    lines += ["", "## Rendered world `stairs_detour` (MuJoCo camera 320 x 240, oracle masks)", ""]
+    lines += _table(rendered)
     return "\n".join(lines) + "\n"
 
 
@@ -137,14 +154,18 @@ def run(args: argparse.Namespace) -> int:
     out_dir.mkdir(parents=True, exist_ok=True)
     rows = plan_rows(args.repeats)
     maps = map_rows(args.repeats, out_dir)
+    try:
+        rendered = stairs_detour_rows(out_dir)
+    except (QuadrupedGPTError, mujoco.FatalError) as exc:   # no GL context here: say so in the report
+        rendered = {"skipped": f"{type(exc).__name__}: {exc}"}
     command = (f"quadrupedgpt bench planning --repeats {args.repeats} --cores {args.cores} "
                f"--out-dir {shlex.quote(str(args.out_dir))}")
     if args.json:
         command += f" --json {shlex.quote(args.json)}"
-    text = markdown(rows, maps, command, cores, load)
+    text = markdown(rows, maps, rendered, command, cores, load)
     (out_dir / "planning.md").write_text(text)
     print(text)
     if args.json:
-        Path(args.json).write_text(json.dumps({"plans": rows, "mapping": maps, "cores": cores, "load": load},
-                                              indent=2))
+        numbers = {"plans": rows, "mapping": maps, "rendered": rendered, "cores": cores, "load": load}
+        Path(args.json).write_text(json.dumps(numbers, indent=2))
     return 0

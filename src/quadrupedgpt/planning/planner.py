@@ -114,8 +114,10 @@ class FMMPlanner:
         Tt = np.where(targets, T, np.inf)
         k = int(np.argmin(Tt))
         if not np.isfinite(Tt.flat[k]):
+            inside = cost_map.obstacles[tuple(np.floor(start_rc + 0.5).astype(int))]
             raise PlanningError(f"goal unreachable: none of its {int(targets.sum())} cells can be reached "
-                                "from the robot without crossing cost-1 cells")
+                                "from the robot without crossing cost-1 cells"
+                                + (" (the robot stands inside an obstacle)" if inside else ""))
         target_rc = np.array(np.unravel_index(k, T.shape), float)
         passable = ~cm.impassable
         rc = descend(T, passable, target_rc, start_rc, self.config.step_cells)[::-1]
