@@ -8,10 +8,11 @@ from scipy import ndimage
 
 from quadrupedgpt.errors import PerceptionError
 from quadrupedgpt.mapping.detections import Detection
+from quadrupedgpt.mapping.fill import FillConfig, hull_cells
 from quadrupedgpt.mapping.geometry import MapGeometry, Pose2D
 from quadrupedgpt.mapping.gridworld import GridWorld, look_pose
 from quadrupedgpt.mapping.instance_map import InstanceMap
-from quadrupedgpt.mapping.mapper import Mapper
+from quadrupedgpt.mapping.mapper import Mapper, MapperConfig
 from quadrupedgpt.mapping.memory import InstanceMemory, MemoryConfig, View
 from quadrupedgpt.perception.frame import CameraIntrinsics
 
@@ -145,3 +146,41 @@ def test_bad_mapper_input_is_a_clear_error_or_an_empty_update():
     u = m.update(nan, {"box": np.ones((120, 160), bool)})
     assert u.n_points == 0 and u.instance_ids == () and len(m.memory) == 0
     assert m.map.current[200, 200] and m.map.explored.sum() < 200   # only the robot's disc
+
+
+def test_hull_fill_of_a_ring_is_the_square_and_degenerate_input_is_kept():
+    M = 50
+    ring = [r * M + c for r in range(10, 20) for c in range(10, 20) if r in (10, 19) or c in (10, 19)]
+    square = [r * M + c for r in range(10, 20) for c in range(10, 20)]
+    assert sorted(hull_cells(np.array(ring), M).tolist()) == square
+    line = np.array([5 * M + c for c in range(3, 9)])
+    assert (hull_cells(line, M) == line).all()
+
+
+def test_solid_compact_objects_are_filled_but_flat_or_large_instances_are_not():
+    w = _world()
+    box = w.add("box", 0.0, 0.0, 0.8, 0.6, 0.7)          # taller than the camera: its inside is never seen
+    w.add("grass", -3.0, -3.0, 1.0, -2.6, 0.0)           # an L-shaped flat patch
+    w.add("grass", -3.0, -3.0, -2.6, 0.5, 0.0)
+    truth = _map_cells(w, box)
+    near = np.zeros(400 * 400, bool)
+    near[truth] = True
+    near = ndimage.binary_dilation(near.reshape(400, 400), np.ones((3, 3), bool)).reshape(-1)
+    recall = {}
+    for fill in (True, False):
+        m = Mapper.at_start(Pose2D(0, 0, 0), config=MapperConfig(fill=FillConfig(enabled=fill)))
+        for ang in np.arange(8) * math.pi / 4:
+            pose = Pose2D(0.4 - 1.6 * math.cos(ang), 0.3 - 1.6 * math.sin(ang), ang)
+            _observe(m, w, pose, cam_h=0.4, pitch=0.35)
+        for pose in (Pose2D(-1.0, -1.0, -2.4), Pose2D(-1.0, -1.0, 3.1), Pose2D(-1.0, -1.0, -1.6)):
+            _observe(m, w, pose, cam_h=0.4, pitch=0.4)
+        [inst] = m.memory.find("box")
+        recall[fill] = len(np.intersect1d(inst.cells, truth)) / truth.size
+        assert near[inst.cells].all()                   # within a cell of the truth (faces on cell borders)
+        grass = np.zeros(400 * 400, bool)
+        for g in m.memory.find("grass"):
+            grass[g.cells] = True
+        r, c = np.divmod(np.flatnonzero(grass), 400)
+        # the L's inner corner (x > -2.4 m, y > -2.4 m) stays empty: no hull over a flat patch
+        assert grass.any() and not ((c > -2.4 / 0.05 + 200) & (r > -2.4 / 0.05 + 200)).any()
+    assert recall[True] >= 0.95 and recall[False] < 0.7    # the ring of faces, filled

@@ -6,7 +6,9 @@ sparse points) or it lies under the robot; its *obstacle evidence* is the larges
 voxels ever seen in the band ``[obstacle_min_z_m, obstacle_max_z_m)`` above the floor (the floor and
 low terrain lie below, ceilings above). Each detection's points are split into connected groups on
 the map (cells closer than about ``2 p`` join) so two objects of one category stay two; each group is
-one detection for the :class:`~quadrupedgpt.mapping.memory.InstanceMemory`.
+one detection for the :class:`~quadrupedgpt.mapping.memory.InstanceMemory`. Compact solid instances
+are then filled to the convex hull of their cells (:mod:`quadrupedgpt.mapping.fill`): the camera sees
+an object's faces, never its inside.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from scipy import ndimage
 
 from quadrupedgpt.errors import PerceptionError
 from quadrupedgpt.mapping.detections import Detections, as_detections
+from quadrupedgpt.mapping.fill import FillConfig, hull_cells, should_fill
 from quadrupedgpt.mapping.geometry import MapGeometry, Pose2D
 from quadrupedgpt.mapping.instance_map import InstanceMap
 from quadrupedgpt.mapping.memory import InstanceMemory, MemoryConfig, View
@@ -45,6 +48,7 @@ class MapperConfig:
     robot_radius_m: float = 0.3
     min_detection_cells: int = 2
     fill_gaps_cells: int = 2      # closing of each detection's cells: far points land cells apart
+    fill: FillConfig = field(default_factory=FillConfig)   # convex hull of compact solid objects
     crop_max_px: int = 64
 
     def __post_init__(self) -> None:
@@ -126,6 +130,10 @@ class Mapper:
                 view = self._view(frame, pix, W)
                 touched.append(self.memory.add(det.category, cells, view, det.attributes).id)
         alive = [i for i in dict.fromkeys(touched) if i in self.memory.instances]
+        for i in alive:
+            cells = self.memory.instances[i].cells
+            if should_fill(cells, self.map.obstacle_voxels, g.cell_size_m, cfg.fill):
+                self.memory.grow(i, hull_cells(cells, g.size_cells))
         new = tuple(i for i in alive if i not in before)
         return MapUpdate(len(cloud), len(vox), cell, tuple(alive), new)
 

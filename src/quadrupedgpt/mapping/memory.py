@@ -121,6 +121,17 @@ class InstanceMemory:
             inst.attributes.setdefault(str(key), Counter())[str(value)] += 1
         return inst
 
+    def grow(self, instance_id: int, cells: np.ndarray) -> Instance:
+        """Add map cells to an instance without matching (a filling step); cells that another
+        instance of the same category holds are left to it."""
+        inst = self.instances[instance_id]
+        channel = self.map.channel(inst.category).reshape(-1)
+        cells = np.unique(np.asarray(cells, dtype=np.int64))
+        cells = cells[(channel[cells] == 0) | (channel[cells] == inst.id)]
+        channel[cells] = inst.id
+        inst.cells = np.union1d(inst.cells, cells)
+        return inst
+
     def _absorb(self, inst: Instance, other: Instance, channel: np.ndarray) -> None:
         channel[other.cells] = inst.id
         inst.cells = np.union1d(inst.cells, other.cells)
