@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from quadrupedgpt.bench import mapping as bench
-from quadrupedgpt.bench.mapping_metrics import cell_centres, covered_cells, fill_holes, score_world
+from quadrupedgpt.bench.mapping_metrics import cell_centres, covered_cells, hull_cells, score_world
 from quadrupedgpt.mapping.geometry import MapGeometry, Pose2D
 from quadrupedgpt.world.build import World
 from quadrupedgpt.world.footprint import Footprint
@@ -31,14 +31,15 @@ def test_covered_cells_of_aligned_and_shifted_rectangles() -> None:
     assert covered_cells(aligned.polygon, turned, cell_centres(turned)).size == 8 * 4
 
 
-def test_fill_holes_closes_an_outline() -> None:
+def test_hull_cells_fill_a_u_shaped_outline() -> None:
     M = 40
-    ring = np.zeros((M, M), bool)
-    ring[10:20, 10:20] = True
-    ring[12:18, 12:18] = False
-    ring[10, 15] = False                         # a one-cell gap in the outline
-    filled = fill_holes(np.flatnonzero(ring), M)
-    assert filled.size == 100 and set(np.flatnonzero(ring)) <= set(filled)
+    u_shape = np.zeros((M, M), bool)
+    u_shape[10:20, 10:20] = True
+    u_shape[12:20, 12:18] = False                # three sides of a 10 x 10 square seen, the top open
+    filled = hull_cells(np.flatnonzero(u_shape), M)
+    assert filled.size == 100 and set(np.flatnonzero(u_shape)) <= set(filled)
+    line = np.array([5 * M + 3, 5 * M + 4, 5 * M + 5])
+    np.testing.assert_array_equal(hull_cells(line, M), line)   # collinear: unchanged
 
 
 def test_score_world_counts_exact_split_and_spurious() -> None:

@@ -93,9 +93,11 @@ def test_named_camera_pose_is_read_from_the_model() -> None:
 
 
 def test_bad_input_gives_clear_errors(wall_world) -> None:
-    _, model = wall_world
+    world, model = wall_world
     with pytest.raises(ConfigError, match="no camera"):
         Camera(model, camera="nope")
+    with pytest.raises(ConfigError, match="label table"):
+        Camera(World(WorldSpec("empty")).build(), world.label_table(model))
     with pytest.raises(ConfigError, match="offscreen buffer"):
         Camera(model, width=5000, height=10)
     with pytest.raises(ConfigError):

@@ -11,9 +11,10 @@ overlaps most, |C_p ∩ G_g| (none: p is spurious). For each g with the assigned
   one, so the others count as missed (merged objects fail too);
 - the centroid error is |mean of the cells of P_g - footprint centroid| (m), when A_g is not empty.
 
-``filled`` variants first close small gaps and fill the holes of each remembered instance
-(:func:`fill_holes`): a solid object seen from around shows only its outline, its inside (and for a
-camera 0.34 m above the floor, every top above that height) is never observed.
+``filled`` variants first replace each remembered instance by the convex hull of its cells
+(:func:`hull_cells`): a solid object seen from around shows only its outline, its inside (and for a
+camera 0.34 m above the floor, every top above that height) is never observed, and furniture is
+convex. A diagnostic of what a filling step in the mapper would give, not part of the checks.
 """
 
 from __future__ import annotations
@@ -21,10 +22,11 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy import ndimage
+from scipy.spatial import ConvexHull, QhullError
 
 from quadrupedgpt.mapping.geometry import MapGeometry
 from quadrupedgpt.world.build import World
+from quadrupedgpt.world.footprint import Footprint
 
 IGNORED = frozenset({"floor", "wall"})
 TERRAIN = frozenset({"grass", "gravel", "mattress", "stairs", "slope"})
@@ -87,20 +89,20 @@ def covered_cells(polygon: np.ndarray, geometry: MapGeometry, centres: np.ndarra
     return cand[overlap]
 
 
-def fill_holes(cells: np.ndarray, size_cells: int, closing_cells: int = 2) -> np.ndarray:
-    """Flat cell indices of an instance after a morphological closing (3 x 3, ``closing_cells``
-    iterations: gaps of up to 2 * closing_cells cells in an outline close) and hole filling."""
-    r, c = np.divmod(np.asarray(cells, np.int64), size_cells)
-    k = closing_cells
-    r0, c0 = int(r.min()) - k, int(c.min()) - k
-    win = np.zeros((int(r.max()) - r0 + 1 + k, int(c.max()) - c0 + 1 + k), bool)
-    win[r - r0, c - c0] = True
-    if k > 0:
-        win = ndimage.binary_closing(win, np.ones((3, 3), bool), iterations=k)
-    fr, fc = np.nonzero(ndimage.binary_fill_holes(win))
-    fr, fc = fr + r0, fc + c0
-    ok = (fr >= 0) & (fr < size_cells) & (fc >= 0) & (fc < size_cells)
-    return fr[ok] * size_cells + fc[ok]
+def hull_cells(cells: np.ndarray, size_cells: int) -> np.ndarray:
+    """Flat indices of the cells whose centres lie in the convex hull of an instance's cell centres
+    (the instance itself when its cells are collinear)."""
+    cells = np.asarray(cells, np.int64)
+    r, c = np.divmod(cells, size_cells)
+    pts = np.c_[c, r].astype(float)
+    try:
+        hull = ConvexHull(pts)
+    except QhullError:
+        return cells
+    shape = Footprint(pts[hull.vertices], 0.0)
+    gc, gr = np.meshgrid(np.arange(c.min(), c.max() + 1), np.arange(r.min(), r.max() + 1))
+    inside = shape.contains(np.stack([gc, gr], axis=-1).astype(float))
+    return gr[inside] * size_cells + gc[inside]
 
 
 def score_world(world: World, geometry: MapGeometry, instances: dict, seen: set[int],
@@ -124,7 +126,7 @@ def score_world(world: World, geometry: MapGeometry, instances: dict, seen: set[
     for u, inst in gts.items():
         preds = assigned[u]
         raw = np.unique(np.concatenate([p.cells for p in preds])) if preds else np.zeros(0, np.int64)
-        filled = np.unique(np.concatenate([fill_holes(p.cells, M) for p in preds])) if preds else raw
+        filled = np.unique(np.concatenate([hull_cells(p.cells, M) for p in preds])) if preds else raw
         gt = gt_flat[u]
 
         def iou(pred: np.ndarray, gt: np.ndarray = gt) -> float:

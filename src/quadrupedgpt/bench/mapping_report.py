@@ -97,7 +97,7 @@ def render_markdown(s: dict, command: str) -> str:
     lines = ["# Mapping benchmark: 2D instance map vs ground truth", "", f"Command: `{command}`", "",
              (f"{s['frames']} frames; {s['objects_scored']} objects > 0.3 m and {s['terrain_scored']} terrain "
              f"patches scored; {s['unseen']} instances never seen; {s['spurious']} spurious map instances."), "",
-             "| category | objects | IoU | IoU, closed + filled |", "|---|---|---|---|"]
+             "| category | objects | IoU | IoU, convex hull |", "|---|---|---|---|"]
     for c, v in s["category_iou"].items():
         lines.append(f"| {c} | {s['category_n'][c]} | {v:.3f} | {s['category_iou_filled'][c]:.3f} |")
     for c, v in s["terrain_iou"].items():
@@ -112,6 +112,7 @@ def render_markdown(s: dict, command: str) -> str:
     lines += ["", "| check | result |", "|---|---|"]
     lines += [f"| {k} | {'pass' if v else 'FAIL'} |" for k, v in s["checks"].items()]
     lines += ["", ("IoU: mean over instances of |P ∩ G| / |P ∪ G| on 5 cm cells (G: the cells the footprint "
-              "overlaps, the map's own occupancy semantics). \"Closed + filled\" first closes gaps of up to 4 cells and fills the enclosed holes of "
-              "each remembered instance (the inside of a solid object is never observed); the checks use the plain IoU."), ""]
+              "overlaps, the map's own occupancy semantics). \"Convex hull\" replaces each remembered instance by "
+              "the convex hull of its cells first (the inside of a solid object is never observed): what a filling step "
+              "in the mapper would give; the checks use the plain IoU."), ""]
     return "\n".join(lines)

@@ -69,6 +69,9 @@ class Camera:
         if width > model.vis.global_.offwidth or height > model.vis.global_.offheight:
             raise ConfigError(f"{width} x {height} exceeds the model's offscreen buffer "
                               f"{model.vis.global_.offwidth} x {model.vis.global_.offheight}")
+        if labels is not None and len(labels.geom_uid) != model.ngeom:
+            raise ConfigError(f"label table has {len(labels.geom_uid)} geoms, the model {model.ngeom}: "
+                              "build it with world.label_table(model) from this very model")
         self.model, self.labels, self.camera_id, self.depth_model = model, labels, cid, depth
         self.intrinsics = CameraIntrinsics.from_fov(width, height, float(model.cam_fovy[cid]))
         self._rng = np.random.default_rng(seed)

@@ -38,7 +38,7 @@ PATCH_DEFAULTS: Mapping[str, tuple[tuple[float, float, float], str]] = MappingPr
 })
 
 STRUCTURE_CATEGORIES = ("floor", "wall")
-CATEGORIES = tuple(STRUCTURE_CATEGORIES) + tuple(PATCH_DEFAULTS) + tuple(OBJECT_DEFAULTS)
+CATEGORIES = tuple(dict.fromkeys((*STRUCTURE_CATEGORIES, *PATCH_DEFAULTS, *OBJECT_DEFAULTS)))
 
 
 def _check_colour(colour: str) -> None:
