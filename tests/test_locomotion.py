@@ -76,6 +76,19 @@ def test_body_pitch_tracks_the_command(pitch):
     assert walk(BehaviorParams(body_pitch_rad=pitch))["pitch"] == pytest.approx(pitch, abs=0.05)
 
 
+@pytest.mark.parametrize("swing", [0.05, 0.12, 0.20])
+def test_swing_apex_tracks_the_command(swing):
+    feet_z = walk(BehaviorParams(swing_height_m=swing))["feet_z"]
+    # apex of each foot above its stance height (foot centres), averaged over the feet
+    apex = (feet_z.max(axis=0) - feet_z.min(axis=0)).mean()
+    assert apex == pytest.approx(swing, abs=0.02)
+
+
+@pytest.mark.parametrize("width", [0.15, 0.25, 0.35])
+def test_stance_width_is_the_lateral_foot_spacing(width):
+    assert walk(BehaviorParams(stance_width_m=width))["width"] == pytest.approx(width, abs=0.02)
+
+
 @pytest.mark.parametrize("freq", [2.0, 3.0])
 def test_step_frequency_from_contact_events(freq):
     w = walk(BehaviorParams(step_freq_hz=freq), seconds=4.0)
@@ -120,14 +133,9 @@ def test_a_fall_ends_the_episode_cleanly():
     assert all(0 <= v <= 100 for v in r.metrics.values())
 
 
-_BOUND_XFAIL = pytest.mark.xfail(reason="known shortfall: the MPC bound pitches until the base touches down "
-                                         "(issue 2 note)", strict=False)
-
-
-@pytest.mark.parametrize("gait", [pytest.param(g.value, marks=_BOUND_XFAIL) if g is Gait.BOUND else g.value
-                                  for g in Gait])
+@pytest.mark.parametrize("gait", [g.value for g in Gait])
 def test_each_gait_walks_on_flat_ground(gait):
     r = run_episode("flat", BehaviorParams(gait=gait), seed=0,
-                    config=EpisodeConfig(control_steps=200, command=VelocityCommand(vx=0.8)))
+                    config=EpisodeConfig(control_steps=500, command=VelocityCommand(vx=0.8)))
     assert not r.fell, r.fall_reason
     assert r.distance_m / r.sim_time_s >= 0.5

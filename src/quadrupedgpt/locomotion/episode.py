@@ -19,7 +19,7 @@ from quadrupedgpt.behavior import BehaviorParams
 from quadrupedgpt.locomotion.controller import Controller, VelocityCommand
 from quadrupedgpt.locomotion.mpc_controller import MPCController
 from quadrupedgpt.locomotion.rewards import METRICS, step_metrics
-from quadrupedgpt.robot.go2 import standing_pose
+from quadrupedgpt.robot.go2 import HIP_OFFSETS, LEG_SIDE, standing_pose
 from quadrupedgpt.robot.sim import SimGo2, build_model
 from quadrupedgpt.terrain import Terrain, get_terrain
 
@@ -32,6 +32,8 @@ class EpisodeConfig:
     fall_height_m: float = 0.10
     fall_tilt_rad: float = 1.0
     stop_at_edge: bool = False
+    # the controller reads the terrain's heights (an elevation map) rather than walking blind
+    perceptive: bool = True
 
 
 @dataclass
@@ -58,24 +60,33 @@ def make_sim(terrain: Terrain, seed: int, params: BehaviorParams) -> SimGo2:
     """The Go2 standing on the terrain's start platform, perturbed by ``seed``."""
     rng = np.random.default_rng(seed)
     dx, dy = rng.uniform(-0.02, 0.02, 2)
-    # stand on the highest point under the robot's footprint (uneven ground has no platform)
-    gx, gy = np.meshgrid(np.linspace(-0.3, 0.3, 13) + dx, np.linspace(-0.2, 0.2, 9) + dy)
-    ground = float(np.max(terrain.height_at(gx, gy)))
-    sim = SimGo2(build_model(terrain), start_pos=(dx, dy, ground))
+    yaw = float(rng.uniform(-0.05, 0.05))
     h = float(np.clip(params.body_height_m, 0.2, 0.34))
-    sim.reset(q=standing_pose(h, params.stance_width_m), yaw_rad=float(rng.uniform(-0.05, 0.05)))
+    # each foot on the ground under it; the base h above the mean of those heights
+    c, s = np.cos(yaw), np.sin(yaw)
+    feet = np.column_stack([HIP_OFFSETS[:, 0], LEG_SIDE * params.stance_width_m / 2])
+    fx = dx + feet[:, 0] * c - feet[:, 1] * s
+    fy = dy + feet[:, 0] * s + feet[:, 1] * c
+    ground = np.asarray(terrain.height_at(fx, fy), dtype=float)
+    base_ground = float(ground.mean())
+    drop = np.clip(base_ground - ground, -0.08, 0.08)
+    sim = SimGo2(build_model(terrain), start_pos=(dx, dy, base_ground))
+    sim.reset(q=standing_pose(h, params.stance_width_m, drop), base_height_m=h + 0.005, yaw_rad=yaw)
     return sim
 
 
 def run_episode(terrain: "Terrain | str", params: BehaviorParams, seed: int = 0,
                 config: EpisodeConfig = EpisodeConfig(),
-                controller_factory: Callable[[], Controller] = MPCController,
+                controller_factory: Callable[..., Controller] | None = None,
                 on_control_step: Callable[[SimGo2], None] | None = None) -> EpisodeResult:
     """Run one episode and return its metrics; never raises on a fall."""
     if isinstance(terrain, str):
         terrain = get_terrain(terrain, seed=seed)
     sim = make_sim(terrain, seed, params)
-    ctrl = controller_factory()
+    if controller_factory is None:
+        ctrl = MPCController(ground_height=terrain.height_at if config.perceptive else None)
+    else:
+        ctrl = controller_factory()
     state = sim.state()
     ctrl.reset(state, params)
     substeps = max(1, int(round(1.0 / (config.control_hz * sim.control_dt_s))))

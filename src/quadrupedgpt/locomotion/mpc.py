@@ -127,8 +127,8 @@ class ConvexMPC:
         Bqp = full[:, steps, feet, :].reshape(12 * n, nv)
         err = (free + drift - x_ref).reshape(-1)
         BtL = Bqp.T * self._Q
-        H = 2 * (BtL @ Bqp + cfg.force_weight * np.eye(nv))
-        g = 2 * BtL @ err
+        H = 2e3 * (BtL @ Bqp + cfg.force_weight * np.eye(nv))   # scaled by 1e3 for the solver
+        g = 2e3 * BtL @ err
         C = np.kron(np.eye(len(cols)), self._fric[:4])
         lo = np.tile([-cfg.mu * cfg.f_max_n, -cfg.mu * cfg.f_max_n, cfg.f_min_n], len(cols))
         hi = np.tile([cfg.mu * cfg.f_max_n, cfg.mu * cfg.f_max_n, cfg.f_max_n], len(cols))

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 
@@ -24,7 +25,7 @@ from quadrupedgpt.locomotion.controller import VelocityCommand
 from quadrupedgpt.locomotion.gait import GaitClock, desired_contact
 from quadrupedgpt.locomotion.mpc import ConvexMPC, MPCConfig, SRBModel
 from quadrupedgpt.locomotion.swing import raibert_foothold, swing_reference
-from quadrupedgpt.locomotion.terrain_estimate import GroundPlane
+from quadrupedgpt.locomotion.terrain_estimate import GroundPlane, MapGround
 from quadrupedgpt.robot import go2
 from quadrupedgpt.robot.base import RobotState
 
@@ -39,15 +40,22 @@ class MPCControllerConfig:
     swing_kp: tuple[float, float, float] = (700.0, 700.0, 900.0)
     swing_kd: tuple[float, float, float] = (25.0, 25.0, 25.0)
     stance_kd: float = 0.0
+    swing_joint_kp: float = 120.0
+    swing_joint_kd: float = 3.0
     foothold_gain: float = 0.08
     terrain_pitch_gain: float = 1.0
+    terrain_roll_gain: float = 0.0
 
 
 class MPCController:
     """Model-based controller implementing :class:`~quadrupedgpt.locomotion.controller.Controller`."""
 
-    def __init__(self, config: MPCControllerConfig = MPCControllerConfig()):
+    def __init__(self, config: MPCControllerConfig = MPCControllerConfig(),
+                 ground_height: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None):
+        """``ground_height(x, y)``: an elevation map (vectorised, world frame). Without one the
+        controller is blind and estimates the ground plane from its feet."""
         self.cfg = config
+        self.ground_height = ground_height
         self.mpc = ConvexMPC(SRBModel(go2.TOTAL_MASS_KG, go2.INERTIA_BODY.copy()), config.mpc)
         self.clock = GaitClock()
         self._warned: set[str] = set()
@@ -58,7 +66,8 @@ class MPCController:
     def reset(self, state: RobotState, params: BehaviorParams) -> None:
         self.clock = GaitClock(params.gait, params.step_freq_hz, phase=0.0)
         ground = state.foot_pos - np.array([0, 0, go2.FOOT_RADIUS_M])
-        self.plane = GroundPlane(ground)
+        self.plane = GroundPlane(ground) if self.ground_height is None else MapGround(self.ground_height)
+        self.plane.update(state.base_pos[:2], float(state.rpy[2]))
         self.swing_start = state.foot_pos.copy()
         self.prev_stance = np.ones(4, dtype=bool)
         self._awaiting_touchdown = np.zeros(4, dtype=bool)
@@ -104,16 +113,32 @@ class MPCController:
                 tau[sl] = -J.T @ self.forces[leg] - cfg.stance_kd * (J.T @ state.foot_vel[leg])
             else:
                 pf = np.array([footholds[leg, 0], footholds[leg, 1],
-                               self.plane.height(*footholds[leg]) + go2.FOOT_RADIUS_M])
+                               float(self.plane.surface(*footholds[leg])) + go2.FOOT_RADIUS_M])
                 p_des, v_des = swing_reference(self.swing_start[leg], pf, progress[leg], t_swing,
                                                params.swing_height_m)
                 self.foot_target[leg] = p_des
-                f = self._kp @ (p_des - state.foot_pos[leg]) + self._kd @ (v_des - state.foot_vel[leg])
-                tau[sl] = J.T @ f
+                tau[sl] = self._swing_torque(state, leg, p_des, v_des)
         self.clock.advance(cfg.physics_dt_s)
         return tau
 
     # -- pieces ----------------------------------------------------------------------------------
+    def _swing_torque(self, state: RobotState, leg: int, p_des: np.ndarray, v_des: np.ndarray) -> np.ndarray:
+        """Joint-space PD towards the inverse kinematics of the swing reference, plus gravity/Coriolis
+        compensation: τ = K_p (q* − q) + K_d (q̇* − q̇) + τ_bias, with q̇* = J⁻¹ (v* − v_base-induced)."""
+        sl = slice(3 * leg, 3 * leg + 3)
+        J = state.foot_jac[leg]
+        p_leg = state.base_rot.T @ (p_des - state.base_pos) - go2.HIP_OFFSETS[leg]
+        q_des = go2.leg_ik(leg, p_leg)
+        v_rel = v_des - (state.foot_vel[leg] - J @ state.dq[sl])
+        try:
+            dq_des = np.linalg.solve(J, v_rel)
+        except np.linalg.LinAlgError:
+            dq_des = np.zeros(3)
+        dq_des = np.clip(dq_des, -30.0, 30.0)
+        cfg = self.cfg
+        return cfg.swing_joint_kp * (q_des - state.q[sl]) + cfg.swing_joint_kd * (dq_des - state.dq[sl]) \
+            + state.joint_bias[sl]
+
     def _reachable_height(self, h: float) -> float:
         clipped = float(np.clip(h, go2.MIN_BODY_HEIGHT_M, go2.MAX_BODY_HEIGHT_M))
         if clipped != h and f"h{h}" not in self._warned:
@@ -150,10 +175,11 @@ class MPCController:
         rpy = state.rpy
         x0 = np.concatenate([rpy, com, R @ state.base_ang_vel, state.base_lin_vel])
         k = np.arange(1, n + 1)[:, None]
+        self.plane.update(state.base_pos[:2], float(rpy[2]))
         pitch_t, roll_t = self.plane.pitch_roll(rpy[2])
         g = self.cfg.terrain_pitch_gain
         xref = np.zeros((n, 12))
-        xref[:, 0] = g * roll_t
+        xref[:, 0] = self.cfg.terrain_roll_gain * roll_t
         xref[:, 1] = params.body_pitch_rad + g * pitch_t
         xref[:, 2] = rpy[2] + command.wz * k[:, 0] * dt
         xref[:, 3:5] = com[:2] + v_cmd_w * k * dt
@@ -166,7 +192,7 @@ class MPCController:
         # foot positions over the horizon: stance feet stay, swinging feet land on their footholds
         feet = np.broadcast_to(state.foot_pos, (n, 4, 3)).copy()
         for leg in range(4):
-            td = np.array([*footholds[leg], self.plane.height(*footholds[leg])])
+            td = np.array([*footholds[leg], float(self.plane.surface(*footholds[leg]))])
             landed = np.cumsum(~schedule[:, leg]) > 0 if schedule[0, leg] else np.ones(n, bool)
             feet[landed & schedule[:, leg], leg] = td
         r_feet = feet - xref[:, None, 3:6]

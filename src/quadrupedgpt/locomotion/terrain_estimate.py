@@ -1,28 +1,60 @@
-"""Ground-plane estimate from the feet: a least-squares plane z = a + b x + c y through the latest
-touch-down points of the four feet. Gives the ground height under the body and its slope along the
-heading (for body pitch and height references on slopes and stairs)."""
+"""Ground-plane estimate from the feet.
+
+The latest touch-down points p_FL, p_FR, p_RL, p_RR define a plane z = a + b x + c y through their
+centroid. Its slopes come from pair averages in the heading frame (front pair vs rear pair for the
+slope along the heading, left pair vs right pair across it) rather than a least-squares fit, which a
+diagonal trot would twist; each touch-down moves the slopes by a low-pass factor ``alpha``.
+It gives the ground height under the body and the slope for body pitch/roll references on slopes and
+stairs.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
+FRONT, REAR, LEFT, RIGHT = [0, 1], [2, 3], [0, 2], [1, 3]
+
 
 class GroundPlane:
-    def __init__(self, foot_points: np.ndarray):
+    def __init__(self, foot_points: np.ndarray, alpha: float = 0.5):
         self.points = np.array(foot_points, dtype=float).reshape(4, 3)
-        self._fit()
+        self.alpha = alpha
+        self.slope_fwd = 0.0   # dz/ds along the heading
+        self.slope_left = 0.0  # dz/dl to the left
+        self.yaw = 0.0
+        self._fit(first=True)
 
     def touchdown(self, leg: int, point: np.ndarray, yaw: float = 0.0) -> None:
         self.points[leg] = point
+        self.yaw = yaw
         self._fit()
 
-    def _fit(self) -> None:
-        A = np.column_stack([np.ones(4), self.points[:, 0], self.points[:, 1]])
-        coef, *_ = np.linalg.lstsq(A, self.points[:, 2], rcond=None)
-        self.a, self.b, self.c = (float(v) for v in coef)
+    def _fit(self, first: bool = False) -> None:
+        c, s = np.cos(self.yaw), np.sin(self.yaw)
+        fwd = self.points[:, 0] * c + self.points[:, 1] * s
+        left = -self.points[:, 0] * s + self.points[:, 1] * c
+        z = self.points[:, 2]
+        k_fwd = _pair_slope(fwd, z, FRONT, REAR)
+        k_left = _pair_slope(left, z, LEFT, RIGHT)
+        a = 1.0 if first else self.alpha
+        self.slope_fwd += a * (k_fwd - self.slope_fwd)
+        self.slope_left += a * (k_left - self.slope_left)
+        self.b = self.slope_fwd * c - self.slope_left * s
+        self.c = self.slope_fwd * s + self.slope_left * c
+        centroid = self.points.mean(axis=0)
+        self.a = float(centroid[2] - self.b * centroid[0] - self.c * centroid[1])
 
     def height(self, x: float, y: float) -> float:
         return self.a + self.b * x + self.c * y
+
+    surface = height
+
+    def update(self, base_xy: np.ndarray, yaw: float) -> None:
+        """The feet update the plane at touch-down; nothing to do per step."""
+
+    def normal(self) -> np.ndarray:
+        n = np.array([-self.b, -self.c, 1.0])
+        return n / np.linalg.norm(n)
 
     def pitch_roll(self, yaw: float) -> tuple[float, float]:
         """Body pitch and roll (rad) that align the base with the plane (positive pitch = nose down)."""
@@ -30,6 +62,53 @@ class GroundPlane:
         dl = -self.b * np.sin(yaw) + self.c * np.cos(yaw)      # rise to the left
         return float(-np.arctan(ds)), float(np.arctan(dl))
 
-    def normal(self) -> np.ndarray:
-        n = np.array([-self.b, -self.c, 1.0])
-        return n / np.linalg.norm(n)
+
+def _pair_slope(coord: np.ndarray, z: np.ndarray, first: list[int], second: list[int]) -> float:
+    run = coord[first].mean() - coord[second].mean()
+    if abs(run) < 0.05:
+        return 0.0
+    return float((z[first].mean() - z[second].mean()) / run)
+
+
+class MapGround:
+    """Ground from an elevation map ``height_fn(x, y) -> z`` (vectorised; in simulation the terrain
+    itself, on a robot an elevation map from its depth camera), as legged_gym's height measurements.
+
+    ``surface`` is the map (for footholds). ``height``/``pitch_roll``/``normal`` describe a plane fitted
+    by least squares to the map on a 0.6 m x 0.3 m patch under the body, low-passed with ``alpha`` at
+    each :meth:`update`, so that stair edges do not jerk the body references.
+    """
+
+    _S, _L = np.meshgrid(np.linspace(-0.3, 0.3, 5), np.linspace(-0.15, 0.15, 3))
+
+    def __init__(self, height_fn, alpha: float = 0.3):
+        self.height_fn = height_fn
+        self.alpha = alpha
+        self.slope_fwd = self.slope_left = 0.0
+        self.a = self.b = self.c = 0.0
+        self._first = True
+
+    def surface(self, x, y):
+        return self.height_fn(x, y)
+
+    def touchdown(self, leg: int, point: np.ndarray, yaw: float = 0.0) -> None:
+        """Feet carry no extra information here."""
+
+    def update(self, base_xy: np.ndarray, yaw: float) -> None:
+        c, s = np.cos(yaw), np.sin(yaw)
+        xs = base_xy[0] + self._S * c - self._L * s
+        ys = base_xy[1] + self._S * s + self._L * c
+        z = np.asarray(self.height_fn(xs, ys), dtype=float).ravel()
+        A = np.column_stack([np.ones(z.size), self._S.ravel(), self._L.ravel()])
+        (z0, k_fwd, k_left), *_ = np.linalg.lstsq(A, z, rcond=None)
+        a = 1.0 if self._first else self.alpha
+        self._first = False
+        self.slope_fwd += a * (k_fwd - self.slope_fwd)
+        self.slope_left += a * (k_left - self.slope_left)
+        self.b = self.slope_fwd * c - self.slope_left * s
+        self.c = self.slope_fwd * s + self.slope_left * c
+        self.a = float(z0 - self.b * base_xy[0] - self.c * base_xy[1])
+
+    height = GroundPlane.height
+    normal = GroundPlane.normal
+    pitch_roll = GroundPlane.pitch_roll

@@ -6,7 +6,7 @@ FL, FR, RL, RR x (hip, thigh, calf) everywhere (:data:`JOINT_NAMES`); feet in th
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -31,6 +31,8 @@ class RobotState:
     foot_force: (4, 3) contact force on each foot in the world frame (zeros in the air).
     foot_jac: (4, 3, 3) d foot_pos_world / d q_leg for each leg (world frame, base held fixed).
     time_s: time since start.
+    joint_bias: (12,) joint torques that hold the legs against gravity and Coriolis forces (zeros
+        where the robot cannot tell; the simulator reads them from its model).
     """
 
     time_s: float
@@ -45,6 +47,7 @@ class RobotState:
     foot_vel: np.ndarray
     foot_force: np.ndarray
     foot_jac: np.ndarray
+    joint_bias: np.ndarray = field(default_factory=lambda: np.zeros(12))
 
     @property
     def base_lin_vel_body(self) -> np.ndarray:

@@ -58,11 +58,14 @@ def leg_ik(leg: int, p_leg: np.ndarray) -> np.ndarray:
     return LegIK(LEG_SIDE[leg]).solve(np.asarray(p_leg, dtype=float))
 
 
-def standing_pose(body_height_m: float, stance_width_m: float = 2 * (0.0465 + THIGH_OFFSET_M)) -> np.ndarray:
-    """(12,) joint angles with the feet under the hips at ``stance_width_m`` apart, base at the height."""
+def standing_pose(body_height_m: float, stance_width_m: float = 2 * (0.0465 + THIGH_OFFSET_M),
+                  foot_drop_m: np.ndarray | None = None) -> np.ndarray:
+    """(12,) joint angles with the feet under the hips at ``stance_width_m`` apart, base at the height.
+    ``foot_drop_m`` (4,) lowers (positive) or raises each foot relative to that height (uneven ground)."""
     q = np.empty(12)
+    drop = np.zeros(4) if foot_drop_m is None else np.asarray(foot_drop_m, dtype=float)
     for i, _ in enumerate(LEGS):
         foot_body = np.array([HIP_OFFSETS[i, 0], LEG_SIDE[i] * stance_width_m / 2,
-                              -body_height_m + FOOT_RADIUS_M])
+                              -body_height_m - drop[i] + FOOT_RADIUS_M])
         q[3 * i:3 * i + 3] = leg_ik(i, foot_body - HIP_OFFSETS[i])
     return q

@@ -155,6 +155,7 @@ class SimGo2:
             foot_vel=foot_vel,
             foot_force=self.foot_forces(),
             foot_jac=jac,
+            joint_bias=d.qfrc_bias[self._dadr].copy(),
         )
 
     # -- contacts --------------------------------------------------------------------------------
