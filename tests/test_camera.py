@@ -128,3 +128,21 @@ def test_preview_panel_puts_rgb_depth_and_segmentation_side_by_side(wall_world) 
     no_return = frame.depth == 0
     assert no_return.any() and np.all(panel[:, W:2 * W][no_return] == 0)
     assert np.all(panel[:, 2 * W:][frame.seg_ids == 0] == 0)
+
+
+def test_go2_head_camera_sees_a_labelled_world() -> None:
+    from quadrupedgpt.robot.sim import build_model
+    from quadrupedgpt.world.scenarios import make_world
+
+    world = make_world("bed_grass_clothes")
+    model = build_model(add_scene=world.add_to_spec)   # the world added into the robot's spec
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    with Camera(model, world.label_table(model), camera="head_rgbd", width=W, height=H) as cam:
+        frame = cam.render(data)
+    forward = frame.cam_to_world[:3, 2]
+    np.testing.assert_allclose(forward, [np.cos(np.deg2rad(15)), 0.0, -np.sin(np.deg2rad(15))], atol=1e-6)
+    cats = {label[0] for label in frame.labels.values()}
+    assert {"floor", "wall"} <= cats and np.all(frame.seg_ids >= 0)
+    robot_geoms = [g for g in range(model.ngeom) if not model.geom(g).name.startswith("w")]
+    assert robot_geoms and np.all(world.label_table(model).geom_uid[robot_geoms] == 0)
