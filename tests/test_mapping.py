@@ -184,3 +184,13 @@ def test_solid_compact_objects_are_filled_but_flat_or_large_instances_are_not():
         # the L's inner corner (x > -2.4 m, y > -2.4 m) stays empty: no hull over a flat patch
         assert grass.any() and not ((c > -2.4 / 0.05 + 200) & (r > -2.4 / 0.05 + 200)).any()
     assert recall[True] >= 0.95 and recall[False] < 0.7    # the ring of faces, filled
+
+
+def test_labels_come_only_from_points_within_the_semantic_range():
+    w = _world()
+    w.add("box", 3.0, -0.3, 3.5, 0.3, 0.5)               # 3 m ahead of the camera
+    for max_depth, expected in ((5.0, 1), (2.5, 0)):
+        m = Mapper.at_start(Pose2D(0, 0, 0), config=MapperConfig(semantic_max_depth_m=max_depth))
+        _observe(m, w, Pose2D(0, 0, 0), cam_h=0.5, pitch=0.1)
+        assert len(m.memory.find("box")) == expected
+        assert m.map.obstacles()[195:205, 258:262].any()     # the obstacle is mapped either way

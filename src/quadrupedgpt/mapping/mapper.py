@@ -47,6 +47,10 @@ class MapperConfig:
     explored_closing_cells: int = 2
     robot_radius_m: float = 0.3
     min_detection_cells: int = 2
+    # labels come from points nearer than this; farther ones still count for obstacles and the explored
+    # area. With noisy depth (a real D435i: sigma ~ z^2 * 4 mm/m^2, 4 cm at 3 m, 10 cm at 5 m) about 3 m
+    # keeps footprints tight; with exact simulated depth the whole range is best
+    semantic_max_depth_m: float = 5.0
     fill_gaps_cells: int = 2      # closing of each detection's cells: far points land cells apart
     fill: FillConfig = field(default_factory=FillConfig)   # convex hull of compact solid objects
     crop_max_px: int = 64
@@ -122,10 +126,11 @@ class Mapper:
         self.map.explored[win] |= seen
         pixels = cloud.pixels[vox.keep]
         flat = vox.rows * g.size_cells + vox.cols
+        near = np.asarray(frame.depth).reshape(-1)[pixels] <= cfg.semantic_max_depth_m
         before = set(self.memory.instances)
         touched: list[int] = []
         for det in dets:
-            sel = det.mask.reshape(-1)[pixels]
+            sel = det.mask.reshape(-1)[pixels] & near
             for cells, pix in self._groups(flat[sel], pixels[sel]):
                 view = self._view(frame, pix, W)
                 touched.append(self.memory.add(det.category, cells, view, det.attributes).id)
