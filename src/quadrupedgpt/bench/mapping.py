@@ -7,7 +7,8 @@ fuses each frame. Scored (see :mod:`quadrupedgpt.bench.mapping_metrics`): ground
 in at least ``--min-pixels`` pixels of some frame. Targets (objects larger than 0.3 m): per-category
 footprint IoU >= 0.8, count exact for >= 90 % of instances, median centroid error <= 10 cm; and bad
 input (NaN or empty depth, unknown category names, a pose off the map) answered clearly.
-Writes ``<out-dir>/mapping.md`` and, with ``--json``, every number and per-instance row.
+Writes ``<out-dir>/mapping.md`` (``mapping_noise.md`` with ``--noise``) and, with ``--json``, every
+number and per-instance row.
 """
 
 from __future__ import annotations
@@ -98,7 +99,7 @@ def run(args: argparse.Namespace) -> int:
     text = render_markdown(summary, command)
     print(text)
     args.out_dir.mkdir(parents=True, exist_ok=True)
-    (args.out_dir / "mapping.md").write_text(text)
+    (args.out_dir / ("mapping_noise.md" if args.noise else "mapping.md")).write_text(text)
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps({"command": command, "targets": TARGETS, **summary,
