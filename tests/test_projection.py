@@ -101,3 +101,16 @@ def test_raycast_floor_depth_matches_the_analytic_value():
     cloud = frame_to_points(RGBDFrame(None, depth, intr, look_pose(0, 0, 0, h, pitch)))
     np.testing.assert_allclose(cloud.points[:, 2], 0.0, atol=1e-5)
     assert (ids[np.isfinite(depth)] == 0).all()
+
+
+def test_bad_configs_are_config_errors():
+    from quadrupedgpt.errors import ConfigError
+    from quadrupedgpt.mapping.mapper import MapperConfig
+    from quadrupedgpt.mapping.memory import MemoryConfig
+    from quadrupedgpt.planning.costmap import CostConfig
+
+    for make in (lambda: ProjectionConfig(min_depth_m=5.0, max_depth_m=1.0), lambda: ProjectionConfig(voxel_size_m=0),
+                 lambda: MapperConfig(obstacle_min_z_m=2.0), lambda: MemoryConfig(dilation_cells=-1),
+                 lambda: CostConfig(free_cost=1.5), lambda: MapGeometry(size_cells=2)):
+        with pytest.raises(ConfigError):
+            make()

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import ndimage
 
-from quadrupedgpt.errors import PerceptionError
+from quadrupedgpt.errors import ConfigError
 from quadrupedgpt.mapping.detections import Detections, as_detections
 from quadrupedgpt.mapping.fill import FillConfig, hull_cells, should_fill
 from quadrupedgpt.mapping.geometry import MapGeometry, Pose2D
@@ -58,7 +58,7 @@ class MapperConfig:
     def __post_init__(self) -> None:
         p = self.projection
         if not p.min_z_m <= self.obstacle_min_z_m < self.obstacle_max_z_m <= p.max_z_m:
-            raise PerceptionError("need projection.min_z_m <= obstacle_min_z_m < obstacle_max_z_m <= "
+            raise ConfigError("need projection.min_z_m <= obstacle_min_z_m < obstacle_max_z_m <= "
                                   f"projection.max_z_m, got {self.obstacle_min_z_m}, {self.obstacle_max_z_m}")
 
 

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import ndimage
 
-from quadrupedgpt.errors import PerceptionError
+from quadrupedgpt.errors import ConfigError, PerceptionError
 from quadrupedgpt.mapping.instance_map import InstanceMap, normalise_category
 
 
@@ -31,7 +31,7 @@ class MemoryConfig:
 
     def __post_init__(self) -> None:
         if self.dilation_cells < 0 or self.max_views < 1:
-            raise PerceptionError(f"need dilation_cells >= 0 and max_views >= 1, got {self}")
+            raise ConfigError(f"need dilation_cells >= 0 and max_views >= 1, got {self}")
 
 
 @dataclass(frozen=True)

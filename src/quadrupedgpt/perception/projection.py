@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quadrupedgpt.errors import PerceptionError
+from quadrupedgpt.errors import ConfigError, PerceptionError
 from quadrupedgpt.mapping.geometry import MapGeometry
 from quadrupedgpt.perception.frame import RGBDFrame
 
@@ -32,12 +32,12 @@ class ProjectionConfig:
 
     def __post_init__(self) -> None:
         if not (0 <= self.min_depth_m < self.max_depth_m and math.isfinite(self.max_depth_m)):
-            raise PerceptionError(f"need 0 <= min_depth_m < max_depth_m, "
+            raise ConfigError(f"need 0 <= min_depth_m < max_depth_m, "
                                   f"got {self.min_depth_m}, {self.max_depth_m}")
         if not self.min_z_m < self.max_z_m:
-            raise PerceptionError(f"need min_z_m < max_z_m, got {self.min_z_m}, {self.max_z_m}")
+            raise ConfigError(f"need min_z_m < max_z_m, got {self.min_z_m}, {self.max_z_m}")
         if not self.voxel_size_m > 0:
-            raise PerceptionError(f"voxel_size_m must be positive, got {self.voxel_size_m}")
+            raise ConfigError(f"voxel_size_m must be positive, got {self.voxel_size_m}")
 
     @property
     def n_layers(self) -> int:

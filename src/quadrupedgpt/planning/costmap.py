@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import ndimage
 
-from quadrupedgpt.errors import PlanningError
+from quadrupedgpt.errors import ConfigError, PlanningError
 from quadrupedgpt.mapping.geometry import MapGeometry
 from quadrupedgpt.mapping.instance_map import InstanceMap, normalise_category
 
@@ -44,9 +44,9 @@ class CostConfig:
         for name in ("free_cost", "unknown_cost"):
             v = getattr(self, name)
             if v is not None and not (0.0 <= v < 1.0):
-                raise PlanningError(f"{name} must be in [0, 1), got {v!r}")
+                raise ConfigError(f"{name} must be in [0, 1), got {v!r}")
         if not (self.robot_radius_m >= 0 and math.isfinite(self.robot_radius_m)):
-            raise PlanningError(f"robot_radius_m must be >= 0, got {self.robot_radius_m!r}")
+            raise ConfigError(f"robot_radius_m must be >= 0, got {self.robot_radius_m!r}")
 
 
 @dataclass(frozen=True)
