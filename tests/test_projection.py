@@ -109,8 +109,10 @@ def test_bad_configs_are_config_errors():
     from quadrupedgpt.mapping.memory import MemoryConfig
     from quadrupedgpt.planning.costmap import CostConfig
 
-    for make in (lambda: ProjectionConfig(min_depth_m=5.0, max_depth_m=1.0), lambda: ProjectionConfig(voxel_size_m=0),
-                 lambda: MapperConfig(obstacle_min_z_m=2.0), lambda: MemoryConfig(dilation_cells=-1),
-                 lambda: CostConfig(free_cost=1.5), lambda: MapGeometry(size_cells=2)):
+    makers = [lambda: ProjectionConfig(min_depth_m=5.0, max_depth_m=1.0),
+              lambda: ProjectionConfig(voxel_size_m=0), lambda: MapperConfig(obstacle_min_z_m=2.0),
+              lambda: MemoryConfig(dilation_cells=-1), lambda: CostConfig(free_cost=1.5),
+              lambda: MapGeometry(size_cells=2)]
+    for make in makers:
         with pytest.raises(ConfigError):
             make()
