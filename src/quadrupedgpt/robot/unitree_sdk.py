@@ -1,0 +1,66 @@
+"""Lazy access to Unitree's ``unitree_sdk2py`` (the Go2's DDS sport-mode client), with install advice.
+
+Nothing here imports the SDK at module import time. :func:`load_sdk` imports the four pieces the real
+Go2 needs and raises :class:`~quadrupedgpt.errors.RobotError` with install instructions when the SDK is
+missing or broken. Only the SDK's own import is caught: an error inside this project is not hidden.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+from dataclasses import dataclass
+from typing import Any
+
+from quadrupedgpt.errors import RobotError
+
+INSTALL_HELP = """\
+The real Go2 needs Unitree's Python SDK (module unitree_sdk2py) and the CycloneDDS 0.10 Python binding.
+Do not use the PyPI wheel `unitree-sdk2`: version 1.0.1 imports a package `b2` it does not ship, and its
+pin cyclonedds==0.10.2 has no wheel for Python 3.11. Install both from source instead:
+
+  # 1. CycloneDDS 0.10 (the C library)
+  git clone https://github.com/eclipse-cyclonedds/cyclonedds -b releases/0.10.x
+  cmake -S cyclonedds -B cyclonedds/build -DCMAKE_INSTALL_PREFIX=$HOME/cyclonedds/install -DBUILD_EXAMPLES=OFF
+  cmake --build cyclonedds/build --target install
+  export CYCLONEDDS_HOME=$HOME/cyclonedds/install
+  # 2. its Python binding, built against that library (from the sdist)
+  pip install --no-binary cyclonedds "cyclonedds==0.10.2"
+  # 3. the SDK from Unitree's GitHub
+  git clone https://github.com/unitreerobotics/unitree_sdk2_python
+  pip install -e unitree_sdk2_python
+  # 4. the camera, if a RealSense is mounted
+  pip install "quadrupedgpt[go2]"
+
+See docs/real_robot.md for the network setup and safety notes."""
+
+SPORT_STATE_TOPIC = "rt/sportmodestate"
+
+
+@dataclass(frozen=True)
+class UnitreeSDK:
+    """The SDK pieces the real Go2 uses."""
+
+    ChannelFactoryInitialize: Any
+    ChannelSubscriber: Any
+    SportClient: Any
+    SportModeState_: Any
+
+
+def sdk_available() -> bool:
+    """True when a module named ``unitree_sdk2py`` can be found (it may still fail to import)."""
+    return importlib.util.find_spec("unitree_sdk2py") is not None
+
+
+def load_sdk() -> UnitreeSDK:
+    """Import the SDK; RobotError with :data:`INSTALL_HELP` when it is missing or does not import."""
+    if not sdk_available():
+        raise RobotError("unitree_sdk2py is not installed.\n" + INSTALL_HELP)
+    try:
+        channel = importlib.import_module("unitree_sdk2py.core.channel")
+        sport = importlib.import_module("unitree_sdk2py.go2.sport.sport_client")
+        msgs = importlib.import_module("unitree_sdk2py.idl.unitree_go.msg.dds_")
+    except ImportError as err:   # the broken PyPI wheel (no `b2`) or a missing cyclonedds land here
+        raise RobotError(f"unitree_sdk2py is installed but does not import ({err}).\n" + INSTALL_HELP) from err
+    return UnitreeSDK(channel.ChannelFactoryInitialize, channel.ChannelSubscriber, sport.SportClient,
+                      msgs.SportModeState_)
