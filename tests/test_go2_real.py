@@ -180,3 +180,40 @@ def test_watchdog_thread_damps_on_real_time_state_loss():
     finally:
         robot.close()
     assert fake.names()[:2] == ["Move", "Damp"] and robot.fault.startswith("state lost")
+
+
+def test_first_contact_cli_reads_state_then_asks_before_moving(capsys):
+    from quadrupedgpt.skills.real_cli import main
+
+    fake = FakeGo2()
+
+    def connect(config):
+        assert config.network_interface == "eth0"
+        fake.posture = "standing"
+        robot = RealGo2(fake, config, clock=fake.clock)
+        fake.robot = robot
+        fake.sleep(0.01)
+        return robot
+
+    assert main(["--iface", "eth0", "sit_down"], connect=connect, ask=lambda _: "n", sleep=fake.sleep) == 0
+    out = capsys.readouterr().out
+    assert "posture standing" in out and "nothing run" in out
+    assert fake.names() == ["Move", "Damp"]                        # closed safely, never sat
+    fake.calls.clear()
+    assert main(["--iface", "eth0", "--yes", "sit_down", "stand_up"], connect=connect, sleep=fake.sleep) == 0
+    assert fake.names() == ["Sit", "RiseSit", "Move", "Damp"]
+    assert '"skill": "sit_down"' in capsys.readouterr().out
+    fake.calls.clear()
+    assert main(["--yes", "--iface", "eth0", "stand_up", "shake_body", "sit_down"], connect=connect,
+                sleep=fake.sleep) == 0
+    fake.posture = "sitting"
+    assert main(["--yes", "--iface", "eth0", "sit_down"], connect=lambda c: fake.robot, sleep=fake.sleep) == 1
+    assert "sit_down needs the robot standing" in capsys.readouterr().err
+
+
+@pytest.mark.skipif(sdk_available(), reason="unitree_sdk2py is installed here")
+def test_first_contact_cli_without_sdk_exits_2(capsys):
+    from quadrupedgpt.skills.real_cli import main
+
+    assert main(["--iface", "eth0"]) == 2
+    assert "unitree_sdk2_python" in capsys.readouterr().err

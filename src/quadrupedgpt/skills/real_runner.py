@@ -7,7 +7,7 @@ outcome from ``rt/sportmodestate`` (body height, IMU attitude, feet in the body 
 | stand_up | from sitting ``RiseSit``; lying ``StandUp`` + ``BalanceStand``; unknown ``RecoveryStand``; standing ``BalanceStand`` | body height ≥ 0.22 m, level |
 | squat_down | ``StandDown`` | body height ≤ 0.16 m |
 | lift_up_paw | ``Hello`` | a front foot ≥ 0.04 m above the rear feet (body frame) |
-| shake_body | ``BalanceStand``, ``Euler(±0.25, 0, 0)`` × 8, ``Euler(0, 0, 0)`` | roll amplitude ≥ 0.08 rad |
+| shake_body | ``BalanceStand``, ``Euler(±0.25, 0, 0)`` × 8, ``Euler(0, 0, 0)`` | roll amplitude ≥ 0.08 rad, level again |
 | greet | ``Hello``, then speaking("Hello!") | as lift_up_paw |
 | speaking | none: a WAV on this computer (espeak-ng) and the record | always |
 
@@ -46,6 +46,7 @@ class RealSkillConfig:
     shake_roll_rad: float = 0.25
     shake_half_period_s: float = 0.25
     shake_half_cycles: int = 8
+    shake_settle_s: float = 0.5
     stand_min_height_m: float = 0.22
     level_tol_rad: float = 0.15
     sit_max_pitch_rad: float = -0.15
@@ -157,11 +158,13 @@ def shake_body(r: RealSkillRunner, call: SkillCall) -> Outcome:
         r.robot.euler(c.shake_roll_rad * (1 if k % 2 == 0 else -1), 0.0, 0.0)
         rolls += [float(s.rpy[0]) for s in r.watch(c.shake_half_period_s)]
     r.robot.euler(0.0, 0.0, 0.0)
+    r.watch(c.shake_settle_s)
     amp = oscillation_amplitude(np.asarray(rolls))
     data = {"roll_amplitude_rad": round(amp, 4)}
     if amp < c.shake_min_amplitude_rad:
         return Outcome(False, f"weak shake: roll amplitude {amp:.3f} rad", data)
-    return Outcome(True, "", data)
+    out = r.expect(Posture.STANDING, "after the shake")
+    return Outcome(out.ok, out.reason, data)
 
 
 def speaking(r: RealSkillRunner, call: SkillCall) -> Outcome:
