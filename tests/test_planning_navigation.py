@@ -160,3 +160,19 @@ def test_frontier_exploration_finds_a_goal_hidden_behind_a_wall():
     ys, xs = np.nonzero(w.footprint(bed))
     bed_xy = np.stack([xs, ys], 1) * 0.05 - 5.5 + 0.025
     assert np.hypot(*(bed_xy - pose.xy).T).min() <= 0.5 + 0.05
+
+
+def test_two_goal_instances_the_navigator_heads_for_the_nearer_one():
+    m, mem = _explored_map()
+    for rect in ((3.0, 3.0, 3.4, 3.4), (-1.0, -3.4, -0.6, -3.0)):
+        cells = np.zeros(G.shape, bool)
+        cells[_box(*rect)] = True
+        mem.add("chair", np.flatnonzero(cells))
+    assert len(mem.find("chair")) == 2
+    nav = Navigator(m, mem)
+    nav.set_goal(NavGoal("chair"))
+    out = nav.step(Pose2D(-1.0, 0.0), {"chair": 1.0})
+    near = min(mem.find("chair"), key=lambda i: abs(i.centroid_rc(200)[0] - (-3.2 / 0.05 + 99.5)))
+    assert out.status is NavStatus.TO_GOAL and out.instance_id == near.id
+    np.testing.assert_allclose(out.goal_xy, (-0.8, -3.2), atol=1e-9)     # its centroid
+    assert out.plan.path_xy[-1, 1] < -2.0

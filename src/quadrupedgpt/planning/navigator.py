@@ -93,8 +93,9 @@ class Navigator:
         rr, cc = np.ogrid[0:g.size_cells, 0:g.size_cells]
         return (rr - rc[0]) ** 2 + (cc - rc[1]) ** 2 <= (radius_m / g.cell_size_m) ** 2
 
-    def _goal_cells(self) -> tuple[np.ndarray | None, Instance | None]:
-        """(M, M) bool cells of the goal (object cells or the goal point's cell), or None if unknown."""
+    def _goal_cells(self) -> tuple[np.ndarray | None, list[Instance]]:
+        """(M, M) bool cells of the goal (object cells or the goal point's cell), or None if it is not
+        in memory, and the matching instances."""
         g = self.map.geometry
         if self.goal.xy is not None:
             if not g.contains_world(np.asarray(self.goal.xy, float)):
@@ -102,14 +103,24 @@ class Navigator:
                                     f"(+-{g.half_extent_m:.1f} m)")
             cells = np.zeros(g.shape, bool)
             cells[tuple(self.map.cell_of(np.asarray(self.goal.xy, float)))] = True
-            return cells, None
+            return cells, []
         found = self.memory.find(self.goal.category, **dict(self.goal.attributes))
         if not found:
-            return None, None
+            return None, []
         cells = np.zeros(g.size_cells * g.size_cells, bool)
         for inst in found:
             cells[inst.cells] = True
-        return cells.reshape(g.shape), found[0]
+        return cells.reshape(g.shape), found
+
+    def _nearest(self, xy: np.ndarray, found: list[Instance],
+                 cells: np.ndarray) -> tuple[int | None, float, np.ndarray]:
+        """The id of the instance nearest to ``xy`` (None for a point goal), the distance from ``xy`` to
+        its nearest cell (m) and its centroid (world m)."""
+        g = self.map.geometry
+        groups = [(i, i.rc(g.size_cells)) for i in found] or [(None, np.argwhere(cells))]
+        best = min(groups, key=lambda ig: np.hypot(*(g.rc_to_world(ig[1]) - xy).T).min())
+        d = float(np.hypot(*(g.rc_to_world(best[1]) - xy).T).min())
+        return (best[0].id if best[0] is not None else None), d, g.rc_to_world(best[1].mean(axis=0))
 
     def step(self, pose: Pose2D, costs: Mapping[str, float] | None = None) -> NavStep:
         """Replan from ``pose`` on the current map; see :class:`NavStatus` for the outcomes."""
@@ -122,20 +133,19 @@ class Navigator:
                                 f"(+-{g.half_extent_m:.1f} m)")
         cost_map = build_cost_map(self.map, costs, cfg.cost)
         robot_rc = g.world_to_rc(xy)
-        goal_cells, inst = self._goal_cells()
-        iid = inst.id if inst is not None else None
+        goal_cells, found = self._goal_cells()
         if goal_cells is not None:
-            dist = ndimage.distance_transform_edt(~goal_cells) * g.cell_size_m
-            rc = np.floor(robot_rc + 0.5).astype(int)
-            goal_xy = g.rc_to_world(np.argwhere(goal_cells).mean(axis=0))
-            if dist[rc[0], rc[1]] <= cfg.success_radius_m:
+            iid, d, goal_xy = self._nearest(xy, found, goal_cells)
+            if d <= cfg.success_radius_m:
                 return NavStep(NavStatus.REACHED, None, goal_xy, None, cost_map, iid, "goal reached")
+            dist = ndimage.distance_transform_edt(~goal_cells) * g.cell_size_m
             targets = (dist <= cfg.goal_radius_m) & ~cost_map.impassable
             try:
                 plan = self.planner.plan(cost_map, xy, targets)
             except PlanningError as exc:
                 return NavStep(NavStatus.UNREACHABLE, None, goal_xy, None, cost_map, iid,
                                f"{self._name()}: {exc}")
+            iid, _, goal_xy = self._nearest(plan.target_xy, found, goal_cells)   # the one planned to
             waypoint = plan.lookahead(xy, cfg.lookahead_m)
             return NavStep(NavStatus.TO_GOAL, waypoint, goal_xy, plan, cost_map, iid,
                            f"{self._name()} at ({goal_xy[0]:.2f}, {goal_xy[1]:.2f}) m")
