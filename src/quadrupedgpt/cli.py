@@ -19,6 +19,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "walk": ("quadrupedgpt.locomotion.walk_cli", "walk the simulated Go2 on a terrain (optionally write a video)"),
     "run": ("quadrupedgpt.demo", "the main job: run the demo task in simulation on the embedded defaults"),
     "plan": ("quadrupedgpt.reasoning.plan_cli", "decompose an instruction into skills (offline or an LMM)"),
+    "lss": ("quadrupedgpt.adaptation.lss_cli", "Location-Simulation-Selection: behaviour parameters for a terrain"),
 }
 
 # quadrupedgpt bench <name>
@@ -28,6 +29,7 @@ BENCHMARKS: dict[str, tuple[str, str]] = {
     "planning": ("quadrupedgpt.bench.planning", "fast-marching path cost/length vs optimum, time per plan and map update"),
     "instructions": ("quadrupedgpt.bench.instructions", "instruction decomposition against the gold set"),
     "mapping": ("quadrupedgpt.bench.mapping", "2D instance map vs ground truth on generated worlds (IoU, counts, centroids)"),
+    "adaptation": ("quadrupedgpt.bench.adaptation", "LSS vs Fixed/Random/Expert/Auto on the terrains, ablation, halving, speed"),
 }
 
 

@@ -17,7 +17,7 @@ from quadrupedgpt.errors import ReasonerError
 from quadrupedgpt.skills.registry import SkillSpec
 
 PROMPT_NAMES = ("system", "locate_ranges", "predict_params", "predict_params_prior", "list_categories",
-                "assign_costs", "parse_goal", "match_sim_terrain", "decompose")
+                "assign_costs", "parse_goal", "match_sim_terrain", "decompose", "choose_values")
 
 
 @cache

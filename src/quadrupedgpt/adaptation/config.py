@@ -1,0 +1,50 @@
+"""LSS configuration: one frozen dataclass, the single source of truth for a decision."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any, Literal
+
+from quadrupedgpt.adaptation.halving import HalvingConfig
+from quadrupedgpt.errors import ConfigError
+
+
+@dataclass(frozen=True)
+class LSSConfig:
+    """How one LSS decision is made.
+
+    ``fallback``: what a parameter whose location fell back is searched over (``full``: its whole
+    range, the safe default; ``medium``: the medium level only). ``selection_seeds``: the terrain seeds
+    every candidate is simulated on (more than one: robust selection by the mean). ``halving``: None
+    simulates the full grid for ``control_steps``; otherwise successive halving whose last rung must
+    equal ``control_steps``. ``max_candidates`` refuses grids that would take too long.
+    """
+
+    control_steps: int = 250
+    selection_seeds: tuple[int, ...] = (0,)
+    fallback: Literal["full", "medium"] = "full"
+    halving: HalvingConfig | None = field(default_factory=HalvingConfig)
+    tie_tol: float = 1e-6
+    max_candidates: int = 5000
+
+    def __post_init__(self) -> None:
+        if self.control_steps < 1:
+            raise ConfigError("control_steps must be >= 1")
+        if not self.selection_seeds:
+            raise ConfigError("selection_seeds needs at least one seed")
+        if self.fallback not in ("full", "medium"):
+            raise ConfigError(f"fallback must be 'full' or 'medium', got {self.fallback!r}")
+        if self.halving is not None and self.halving.rungs[-1] != self.control_steps:
+            raise ConfigError(f"the last halving rung ({self.halving.rungs[-1]}) must equal control_steps "
+                              f"({self.control_steps})")
+        if self.tie_tol < 0 or self.max_candidates < 1:
+            raise ConfigError("tie_tol must be >= 0 and max_candidates >= 1")
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def halving_for(control_steps: int, keep: float = 0.1) -> HalvingConfig:
+    """The default schedule scaled to an episode length: 1/5, 1/2 and all of ``control_steps``."""
+    rungs = sorted({max(1, control_steps // 5), max(2, control_steps // 2), control_steps})
+    return HalvingConfig(rungs=tuple(rungs), keep=keep)
