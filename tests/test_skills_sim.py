@@ -177,3 +177,21 @@ def test_a_shove_during_a_skill_is_reported_as_a_fall():
     res = runner.run("lift_up_paw")
     assert not res.ok and res.reason.startswith("fell")
     assert res.end_s < 2.0 and runner.posture() is None
+
+
+def test_skills_follow_walking_with_the_mpc_controller():
+    """The navigation layer walks with the MPC through ``drive``; the posture skills take over after."""
+    from quadrupedgpt.behavior import BehaviorParams
+    from quadrupedgpt.locomotion.controller import VelocityCommand
+    from quadrupedgpt.locomotion.mpc_controller import MPCController
+
+    runner, probe = make_runner()
+    params, mpc = BehaviorParams(), MPCController()
+    mpc.reset(runner.sim.state(), params)
+    walk = runner.drive(lambda s: mpc.compute(s, VelocityCommand(vx=0.5), params), 1.5)
+    runner.drive(lambda s: mpc.compute(s, VelocityCommand(), params), 0.5)
+    assert walk.fell is None and probe.sim.data.qpos[0] > 0.4        # it walked forward
+    assert runner.posture() == Posture.STANDING
+    sit = runner.run("sit_down")
+    assert sit.ok, sit.reason
+    assert runner.run("stand_up").ok
