@@ -2,7 +2,8 @@
 
 ``python -m quadrupedgpt.skills.pictures out.png`` runs a fixed sequence of skills on the MuJoCo Go2,
 renders frames at ``fps`` while each runs, and keeps for each the frame where its motion is most
-pronounced (most nose-up for sit, highest paw, largest roll, lowest body, the end for stand_up).
+pronounced (most nose-up for sit, highest paw, largest roll, lowest body, the end for stand_up), seen
+from the robot's right side (the shake from the front).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ SCORES: dict[str, Callable[[BodyMeasure], float]] = {
     "shake_body": lambda m: abs(m.roll_rad),
     "stand_up": lambda m: m.time_s,
 }
+FRONT_VIEW = {"shake_body"}   # a roll shows best from the front; the rest from the right side
 SEQUENCE = ("sit_down", "lift_up_paw", "stand_up", "squat_down", "stand_up", "lift_up_paw", "shake_body",
             "greet")
 
@@ -35,16 +37,19 @@ def skill_stills(sequence: Sequence[str] = SEQUENCE, width: int = 400, height: i
                  fps: float = 10.0) -> list[tuple[str, np.ndarray, bool]]:
     """(label, RGB frame, ok) for each skill of ``sequence``, run in order on one simulated Go2."""
     sim = standing_sim()
-    camera = TrackingCamera(distance_m=1.2, azimuth_deg=110.0, elevation_deg=-15.0)
+    side = TrackingCamera(distance_m=1.2, azimuth_deg=110.0, elevation_deg=-20.0)
+    front = TrackingCamera(distance_m=1.3, azimuth_deg=180.0, elevation_deg=-15.0)
     out: list[tuple[str, np.ndarray, bool]] = []
     best: dict[str, object] = {}
-    with Renderer(sim.model, sim.data, width, height, camera) as renderer:
+    with Renderer(sim.model, sim.data, width, height, side) as side_view, \
+            Renderer(sim.model, sim.data, width, height, front) as front_view:
         def grab(_sim: object) -> None:
             if "skill" not in best:
                 return
             score = SCORES[str(best["skill"])](runner.measure())
             if "score" not in best or score > best["score"]:  # type: ignore[operator]
-                best.update(score=score, frame=renderer.frame())
+                view = front_view if best["skill"] in FRONT_VIEW else side_view
+                best.update(score=score, frame=view.frame())
 
         runner = SimSkillRunner(sim, SimSkillConfig(callback_hz=fps), on_step=grab)
         runner.hold(0.5)
