@@ -195,3 +195,27 @@ def test_skills_follow_walking_with_the_mpc_controller():
     sit = runner.run("sit_down")
     assert sit.ok, sit.reason
     assert runner.run("stand_up").ok
+
+
+def test_ground_height_comes_from_the_feet():
+    """On a 0.12 m raised platform: with the ground wrongly fixed at z = 0 a real squat is measured as
+    too high; with the default (the feet in contact) it is measured above the platform."""
+    import mujoco
+
+    from quadrupedgpt.robot.sim import SimGo2, go2_spec
+    from quadrupedgpt.skills.poses import STAND, STAND_HEIGHT_M, pose_joints
+
+    spec = go2_spec()
+    spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[2, 2, 0.06], pos=[0, 0, 0.06])
+    sim = SimGo2(spec.compile(), start_pos=(0.0, 0.0, 0.12))
+    sim.reset(q=pose_joints(STAND, sim.joint_ranges), base_height_m=STAND_HEIGHT_M + 0.003)
+    fixed = SimSkillRunner(sim, ground_z=0.0)
+    fixed.hold(0.2)
+    wrong = fixed.run("squat_down")
+    assert not wrong.ok and "not crouching" in wrong.reason
+    runner = SimSkillRunner(sim)
+    assert runner.run("stand_up").ok
+    res = runner.run("squat_down")
+    assert res.ok, res.reason
+    assert runner.ground_z == pytest.approx(0.12, abs=0.005)
+    assert res.data["final"]["height_m"] == pytest.approx(sim.data.qpos[2] - 0.12, abs=0.005)

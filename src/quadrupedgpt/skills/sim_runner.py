@@ -18,6 +18,7 @@ import numpy as np
 
 from quadrupedgpt.errors import SkillError
 from quadrupedgpt.robot.base import RobotState
+from quadrupedgpt.robot.go2 import FOOT_RADIUS_M
 from quadrupedgpt.robot.sim import SimGo2, build_model
 from quadrupedgpt.skills.measure import BodyMeasure, PostureThresholds, classify_posture
 from quadrupedgpt.skills.motion import JointTrajectory, PostureController, PostureGains
@@ -84,7 +85,8 @@ class SimSkillRunner:
     """Runs the built-in skills (and registered ones) on a :class:`SimGo2`.
 
     ``speaker``: where ``speaking`` goes (default: a silent record). ``ground_z``: the ground height
-    under the robot (default: the sim's start height). ``on_step(sim)`` is called at ``callback_hz``
+    under the robot; by default it is re-estimated before each skill as the mean height of the feet in
+    contact (so skills measure correctly after walking onto a raised patch). ``on_step(sim)`` is called at ``callback_hz``
     while skills run (for video frames or a viewer). ``skills``: name -> implementation; defaults to
     :data:`quadrupedgpt.skills.sim_skills.SIM_SKILLS`.
     """
@@ -96,6 +98,7 @@ class SimSkillRunner:
 
         self.sim, self.config = sim, config
         self.speaker = speaker if speaker is not None else SilentSpeaker()
+        self._fixed_ground = ground_z is not None
         self.ground_z = float(sim.start_pos[2]) if ground_z is None else float(ground_z)
         self.on_step = on_step
         self.skills: dict[str, SimSkill] = dict(SIM_SKILLS if skills is None else skills)
@@ -111,7 +114,16 @@ class SimSkillRunner:
     def posture(self) -> Posture | None:
         return classify_posture(self.measure(), self.config.thresholds)
 
+    def update_ground(self) -> float:
+        """Re-estimate ``ground_z`` from the feet in contact (kept when none is, or when it was given)."""
+        state = self.sim.state()
+        contact = state.foot_contact
+        if not self._fixed_ground and contact.any():
+            self.ground_z = float(np.mean(state.foot_pos[contact, 2]) - FOOT_RADIUS_M)
+        return self.ground_z
+
     def run(self, skill_name: str, args: dict[str, Any] | None = None) -> SkillResult:
+        self.update_ground()
         call = prepare(skill_name, args, self.posture(), set(self.skills))
         start = self.sim.time_s
         outcome = self.skills[call.name](self, call)
