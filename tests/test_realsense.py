@@ -9,7 +9,8 @@ from quadrupedgpt.errors import PerceptionError
 from quadrupedgpt.perception.projection import ProjectionConfig, frame_to_points
 from quadrupedgpt.robot.realsense import frame_from_arrays, intrinsics_from_rs
 
-rs = pytest.importorskip("pyrealsense2", reason="pyrealsense2 (the [go2] extra) is not installed")
+rs = pytest.importorskip("pyrealsense2", reason="pyrealsense2 (the [go2] extra) or libusb-1.0 is missing",
+                         exc_type=ImportError)
 
 
 def d435i_colour_intrinsics() -> rs.intrinsics:
