@@ -86,8 +86,8 @@ class SimSkillRunner:
 
     ``speaker``: where ``speaking`` goes (default: a silent record). ``ground_z``: the ground height
     under the robot; by default it is re-estimated before each skill as the mean height of the feet in
-    contact (so skills measure correctly after walking onto a raised patch). ``on_step(sim)`` is called at ``callback_hz``
-    while skills run (for video frames or a viewer). ``skills``: name -> implementation; defaults to
+    contact (so skills measure correctly after walking onto a raised patch). ``on_step(sim)`` is
+    called at ``callback_hz`` while skills run (for video frames or a viewer). ``skills``: name -> implementation; defaults to
     :data:`quadrupedgpt.skills.sim_skills.SIM_SKILLS`.
     """
 
