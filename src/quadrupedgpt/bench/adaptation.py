@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import shlex
 import sys
 import zlib
@@ -43,6 +44,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-full-grid", action="store_true", help="skip the full-grid comparison")
     p.add_argument("--json", default=None, help="also write every number to this JSON file")
     p.add_argument("--out-dir", default="benchmarks")
+    p.add_argument("--label", default="", help="suffix of the output names (adaptation_<backend><label>.md)")
     add_reasoner_arguments(p)
     add_lss_arguments(p)
 
@@ -64,12 +66,14 @@ def bench_terrain(terrain: str, args: argparse.Namespace, reasoner, executor, co
     n = count_candidates(loc.ranges(config.fallback))
     bar.total += planned_jobs(n, config)
     bar.refresh()
+    load = {"halving": os.getloadavg()[0]}
     decisions["halving"] = run_lss(terrain, reasoner, executor, config, description, progress=bar.update,
                                    location=loc)
     sweep_rows: list[dict[str, Any]] = []
     correlation: dict[int, float] = {}
     if not args.no_full_grid and config.halving is not None:
         bar.total += n * len(config.selection_seeds)
+        load["full_grid"] = os.getloadavg()[0]
         decisions["full_grid"], per_step, steps = full_grid(terrain, reasoner, executor, config, description,
                                                             loc, bar.update)
         sweep_rows = sweep(per_step, steps, (*SCHEDULES, (config.halving.rungs, config.halving.keep)))
@@ -97,7 +101,7 @@ def bench_terrain(terrain: str, args: argparse.Namespace, reasoner, executor, co
                          "episodes": sum(s.episodes for s in ss), "params": [p.to_dict() for p in ps]}
     return {"terrain": terrain, "description": description, "methods": methods, "errors": errors,
             "decisions": {k: d.to_dict() for k, d in decisions.items()}, "eval_seeds": list(seeds),
-            "sweep": sweep_rows, "rank_correlation": correlation}
+            "sweep": sweep_rows, "rank_correlation": correlation, "load": load}
 
 
 def run(args: argparse.Namespace) -> int:
@@ -124,11 +128,11 @@ def run(args: argparse.Namespace) -> int:
             "ablation": ABLATION_METHODS}
     out_dir = Path(args.out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    plot = out_dir / f"adaptation_ablation_{backend}.png"
+    plot = out_dir / f"adaptation_ablation_{backend}{args.label}.png"
     ablation_plot(results, plot)
     text = markdown(results, meta, plot.name)
     print(text)
-    (out_dir / f"adaptation_{backend}.md").write_text(text)
+    (out_dir / f"adaptation_{backend}{args.label}.md").write_text(text)
     if args.json:
         Path(args.json).write_text(json.dumps({"meta": meta, "terrains": results}, indent=1, default=str))
     return 0

@@ -61,9 +61,9 @@ def _checks(results: list[Result]) -> list[str]:
 
 
 def _speed(results: list[Result], raw: float, workers: int) -> list[str]:
-    lines = [("| terrain | candidates | search | simulated steps | of N·250 | wall s | steps / wall s "
-              "| vs raw physics | winner r_vxy (selection) | winner r_vxy (evaluation) |"),
-             "|---|---|---|---|---|---|---|---|---|---|"]
+    lines = [("| terrain | candidates | search | simulated steps | of N full episodes | wall s | steps / wall s "
+              "| vs raw physics | load avg | winner r_vxy (selection) | winner r_vxy (evaluation) |"),
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for res in results:
         for key, label, method in (("halving", "halving", "auto_lss"), ("full_grid", "full grid", "full_grid_lss")):
             d = res["decisions"].get(key)
@@ -72,7 +72,8 @@ def _speed(results: list[Result], raw: float, workers: int) -> list[str]:
             rate = d["simulated_steps"] / d["wall_s"]
             lines.append(f"| {res['terrain']} | {d['n_candidates']} | {label} | {d['simulated_steps']} "
                          f"| {d['simulated_steps'] / d['full_grid_steps']:.0%} | {d['wall_s']:.1f} | {rate:.0f} "
-                         f"| {rate / (raw * workers):.3f} | {d['metrics']['r_vxy']:.2f} | {_vxy(res, method):.2f} |")
+                         f"| {rate / (raw * workers):.3f} | {res.get('load', {}).get(key, float('nan')):.1f} "
+                         f"| {d['metrics']['r_vxy']:.2f} | {_vxy(res, method):.2f} |")
     return lines
 
 
@@ -134,8 +135,11 @@ def markdown(results: list[Result], meta: dict[str, Any], plot_name: str) -> str
               (f"{meta['workers']} worker processes. Raw physics (bare `mj_step` on one core, as in `bench "
                f"speed`): {meta['raw_steps_per_s_per_core']:.0f} control steps per second; 'vs raw physics' "
                "divides the LSS rate by that times the workers. Wall times include process start-up, model "
-               "compilation and the MPC controller, on a machine shared with other jobs. 'of N·250' is the "
-               "share of every candidate simulated for the whole episode (falls end episodes early).")]
+               "compilation and the MPC controller, on a machine shared with other jobs. 'of N full episodes' "
+               "is the share of every candidate simulated for the whole episode (falls end episodes early). "
+               "'load avg' "
+               "is the machine's 1-minute load average when the search started (2 CPUs: above 2 means "
+               "other jobs were competing).")]
     lines += [""] + _speed(results, meta["raw_steps_per_s_per_core"], meta["workers"]) + _sweep(results)
     lines += ["", "## Ablation: Sampling (LSS) vs Determining", "", f"![ablation]({plot_name})", "",
               "| terrain | Sampling (LSS) | Determining | Determining (selected range) |", "|---|---|---|---|"]
@@ -161,9 +165,9 @@ def ablation_plot(results: list[Result], path: Path) -> None:
         ax.bar_label(bars, fmt="%.0f", fontsize=7)
     ax.set_xticks(x, [r["terrain"].replace("_", "\n") for r in results])
     ax.set_ylabel("r_vxy (% of max), evaluation seeds")
-    ax.set_ylim(0, 105)
-    ax.set_title("LSS ablation: simulate candidates (Sampling) or let the reasoner pick (Determining)", fontsize=10)
-    ax.legend(fontsize=8, loc="lower right")
+    ax.set_ylim(0, 118)
+    ax.set_title("LSS ablation: simulated selection vs the reasoner's pick", fontsize=10)
+    ax.legend(fontsize=8, loc="upper center", ncol=3, frameon=False)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
