@@ -101,3 +101,35 @@ def test_frontier_exploration_finds_the_ball_behind_the_wall_in_a_rendered_world
     for inst in world.instances.values():          # the robot kept clear of walls and furniture
         if inst.category not in STANDABLE:
             assert inst.footprint.distance(np.array(visited)).min() > 0.2, inst.category
+
+
+def test_example_task_walks_through_the_bed_and_grass_to_the_blue_clothes():
+    """The paper's example: "walk through the bed and grass, find the blue clothes"."""
+    world = make_world("bed_grass_clothes")
+    model = world.build()
+    x, y, yaw = world.spec.markers["start"]
+    start = Pose2D(x, y, yaw)
+    mapper, seg = Mapper.at_start(start), OracleSegmenter()
+    names = ["bed", "grass", "clothes", "sofa", "table", "chair", "plant", "cabinet", "wall"]
+    with Camera(model, world.label_table(model), width=160, height=120) as cam:
+        for T in scripted_poses(world, spacing_m=2.0, n_yaw=6, height_m=0.5, pitch_down_deg=20):
+            frame = cam.render(cam_to_world=T)
+            mapper.update(frame, [Detection(n, mask, frame.labels[uid][2])
+                                  for n, per_uid in seg.segment_instances(frame, names).items()
+                                  for uid, mask in per_uid.items()])
+    assert {i.attribute("colour") for i in mapper.memory.find("clothes")} == {"blue", "red", "yellow"}
+    nav = Navigator(mapper.map, mapper.memory)
+    nav.set_goal(NavGoal("clothes", {"colour": "blue"}))
+    furniture = {k: 1.0 for k in ("sofa", "table", "chair", "plant", "cabinet", "wall", "clothes")}
+    usual = nav.step(start, {**furniture, "bed": 1.0, "grass": 0.5})
+    through = nav.step(start, {**furniture, "bed": 0.0, "grass": 0.0})
+    [bed] = world.footprints("bed").values()
+    [grass] = world.footprints("grass").values()
+    blue = next(i for i in world.instances.values() if i.category == "clothes"
+                and i.attributes.get("colour") == "blue")
+    for step in (usual, through):
+        assert step.status is NavStatus.TO_GOAL
+        assert blue.footprint.distance(step.plan.path_xy[-1:])[0] <= 0.5
+    assert bed.distance(_dense(usual.plan.path_xy)).min() >= 0.25
+    assert bed.contains(_dense(through.plan.path_xy)).mean() > 0.2
+    assert grass.contains(_dense(through.plan.path_xy)).mean() > 0.2

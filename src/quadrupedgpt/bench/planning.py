@@ -21,7 +21,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from quadrupedgpt.bench.planning_rendered import stairs_detour_rows
+from quadrupedgpt.bench.planning_rendered import SCENES, scene_rows
 from quadrupedgpt.bench.planning_scenes import GEOMETRY, grid_scenes, room_poses, room_world
 from quadrupedgpt.errors import QuadrupedGPTError
 from quadrupedgpt.mapping.geometry import Pose2D
@@ -117,7 +117,8 @@ def _table(d: dict) -> list[str]:
         f"| {k} | {v:.2f} |" if isinstance(v, float) else f"| {k} | {v} |" for k, v in d.items()]
 
 
-def markdown(rows: list[dict], maps: dict, rendered: dict, command: str, cores: str, load: str) -> str:
+def markdown(rows: list[dict], maps: dict, rendered: dict[str, dict], command: str, cores: str,
+             load: str) -> str:
     head = (f"CPU affinity: {cores}; load average at the start {load}. Map 400 x 400 cells of 5 cm "
             "(20 m x 20 m); times are the median and the minimum of the repeats.")
     lines = ["# Planning benchmark", "", f"Command: `{command}`", "", head, "",
@@ -138,8 +139,9 @@ def markdown(rows: list[dict], maps: dict, rendered: dict, command: str, cores: 
     lines += ["", note, "", verdict, "",
               "## Map update and navigator (ray-cast room, 320 x 240 frames, oracle masks)", ""]
     lines += _table(maps)
-    lines += ["", "## Rendered world `stairs_detour` (MuJoCo camera 320 x 240, oracle masks)", ""]
-    lines += _table(rendered)
+    for world, numbers in rendered.items():
+        lines += ["", f"## Rendered world `{world}` (MuJoCo camera 320 x 240, oracle masks)", ""]
+        lines += _table(numbers)
     return "\n".join(lines) + "\n"
 
 
@@ -154,10 +156,12 @@ def run(args: argparse.Namespace) -> int:
     out_dir.mkdir(parents=True, exist_ok=True)
     rows = plan_rows(args.repeats)
     maps = map_rows(args.repeats, out_dir)
-    try:
-        rendered = stairs_detour_rows(out_dir)
-    except (QuadrupedGPTError, mujoco.FatalError) as exc:   # no GL context here: say so in the report
-        rendered = {"skipped": f"{type(exc).__name__}: {exc}"}
+    rendered: dict[str, dict] = {}
+    for scene in SCENES:
+        try:
+            rendered[scene.world] = scene_rows(scene, out_dir)
+        except (QuadrupedGPTError, mujoco.FatalError) as exc:   # no GL context here: say so in the report
+            rendered[scene.world] = {"skipped": f"{type(exc).__name__}: {exc}"}
     command = (f"quadrupedgpt bench planning --repeats {args.repeats} --cores {args.cores} "
                f"--out-dir {shlex.quote(str(args.out_dir))}")
     if args.json:
