@@ -21,6 +21,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from quadrupedgpt.bench.planning_explore import explore_markdown, explore_rows
 from quadrupedgpt.bench.planning_rendered import SCENES, scene_rows
 from quadrupedgpt.bench.planning_scenes import GEOMETRY, grid_scenes, room_poses, room_world
 from quadrupedgpt.errors import QuadrupedGPTError
@@ -157,6 +158,10 @@ def run(args: argparse.Namespace) -> int:
     rows = plan_rows(args.repeats)
     maps = map_rows(args.repeats, out_dir)
     rendered: dict[str, dict] = {}
+    try:
+        explored = explore_rows()
+    except (QuadrupedGPTError, mujoco.FatalError) as exc:
+        explored = {"skipped": {"reason": f"{type(exc).__name__}: {exc}"}}
     for scene in SCENES:
         try:
             rendered[scene.world] = scene_rows(scene, out_dir)
@@ -166,10 +171,11 @@ def run(args: argparse.Namespace) -> int:
                f"--out-dir {shlex.quote(str(args.out_dir))}")
     if args.json:
         command += f" --json {shlex.quote(args.json)}"
-    text = markdown(rows, maps, rendered, command, cores, load)
+    text = markdown(rows, maps, rendered, command, cores, load) + explore_markdown(explored)
     (out_dir / "planning.md").write_text(text)
     print(text)
     if args.json:
-        numbers = {"plans": rows, "mapping": maps, "rendered": rendered, "cores": cores, "load": load}
+        numbers = {"plans": rows, "mapping": maps, "rendered": rendered, "exploration": explored,
+                   "cores": cores, "load": load}
         Path(args.json).write_text(json.dumps(numbers, indent=2))
     return 0
