@@ -129,6 +129,8 @@ def test_memory_dilation_matches_within_p_and_merges_bridged_instances():
     assert merged.id == a.id and len(mem.find("box")) == 1
     assert merged.cells.size == 9 and len(merged.views) == 3
     assert (imap.channel("box").reshape(-1)[merged.cells] == a.id).all()
+    grown = mem.grow(a.id, np.arange(50 * 100 + 10, 50 * 100 + 22))    # a fill covering instance b
+    assert len(mem.find("box")) == 1 and grown.cells.size == 12 and b.id not in mem.instances
 
 
 def test_bad_mapper_input_is_a_clear_error_or_an_empty_update():

@@ -122,12 +122,13 @@ class InstanceMemory:
         return inst
 
     def grow(self, instance_id: int, cells: np.ndarray) -> Instance:
-        """Add map cells to an instance without matching (a filling step); cells that another
-        instance of the same category holds are left to it."""
+        """Add map cells to an instance (a filling step); other instances of the same category that
+        the new cells cover are joined to it, as a detection touching several instances joins them."""
         inst = self.instances[instance_id]
         channel = self.map.channel(inst.category).reshape(-1)
         cells = np.unique(np.asarray(cells, dtype=np.int64))
-        cells = cells[(channel[cells] == 0) | (channel[cells] == inst.id)]
+        for other in {int(h) for h in np.unique(channel[cells])} - {0, inst.id}:
+            self._absorb(inst, self.instances.pop(other), channel)
         channel[cells] = inst.id
         inst.cells = np.union1d(inst.cells, cells)
         return inst
