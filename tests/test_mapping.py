@@ -196,3 +196,16 @@ def test_labels_come_only_from_points_within_the_semantic_range():
         _observe(m, w, Pose2D(0, 0, 0), cam_h=0.5, pitch=0.1)
         assert len(m.memory.find("box")) == expected
         assert m.map.obstacles()[195:205, 258:262].any()     # the obstacle is mapped either way
+
+
+def test_points_on_the_robot_itself_are_not_obstacles():
+    w = _world()
+    w.add("leg", 0.1, -0.05, 0.2, 0.05, 0.3)              # something 10-20 cm in front of the robot
+    w.add("box", 1.0, -0.1, 1.2, 0.1, 0.3)
+    m = Mapper.at_start(Pose2D(0, 0, 0))
+    frame = w.render(K, look_pose(0.0, 0.0, 0.0, 0.4, 0.7))
+    masks, _ = w.masks(frame)
+    assert masks["leg"].any()                              # it is in view ...
+    m.update(frame, masks, robot_pose=Pose2D(0, 0, 0))
+    assert not m.map.obstacles()[195:205, 200:206].any() and not m.memory.find("leg")   # ... but dropped
+    assert m.map.obstacles()[197:203, 220:224].any()

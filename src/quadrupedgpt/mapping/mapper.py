@@ -28,6 +28,7 @@ from quadrupedgpt.mapping.instance_map import InstanceMap
 from quadrupedgpt.mapping.memory import InstanceMemory, MemoryConfig, View
 from quadrupedgpt.perception.frame import RGBDFrame
 from quadrupedgpt.perception.projection import (
+    PointCloud,
     ProjectionConfig,
     check_frame,
     columns,
@@ -46,6 +47,7 @@ class MapperConfig:
     obstacle_max_z_m: float = 1.0
     explored_closing_cells: int = 2
     robot_radius_m: float = 0.3
+    self_filter_radius_m: float = 0.25   # points this close to the robot (its own body) are dropped
     min_detection_cells: int = 2
     # labels come from points nearer than this; farther ones still count for obstacles and the explored
     # area. With noisy depth (a real D435i: sigma ~ z^2 * 4 mm/m^2, 4 cm at 3 m, 10 cm at 5 m) about 3 m
@@ -108,12 +110,17 @@ class Mapper:
         cell = self.map.cell_of(pose)  # checks before anything changes
         cfg, g = self.config, self.map.geometry
         cloud = frame_to_points(frame, cfg.projection)
+        n_points = len(cloud)
+        if cfg.self_filter_radius_m > 0 and n_points:   # the robot's own legs and body are not obstacles
+            dist = np.hypot(cloud.points[:, 0] - pose.x, cloud.points[:, 1] - pose.y)
+            off = dist >= cfg.self_filter_radius_m
+            cloud = PointCloud(cloud.points[off], cloud.pixels[off], cloud.image_shape)
         vox = voxelize(cloud, g, cfg.projection)
         self.map.set_position(pose)
         self._mark_robot_disk(cell)
         self.frames += 1
         if len(vox) == 0:
-            return MapUpdate(len(cloud), 0, cell)
+            return MapUpdate(n_points, 0, cell)
         cols = columns(vox, cfg.projection.n_layers)
         h, w = cols.occupied.shape[:2]
         win = (slice(cols.r0, cols.r0 + h), slice(cols.c0, cols.c0 + w))
@@ -140,7 +147,7 @@ class Mapper:
             if should_fill(cells, self.map.obstacle_voxels, g.cell_size_m, cfg.fill):
                 self.memory.grow(i, hull_cells(cells, g.size_cells))
         new = tuple(i for i in alive if i not in before)
-        return MapUpdate(len(cloud), len(vox), cell, tuple(alive), new)
+        return MapUpdate(n_points, len(vox), cell, tuple(alive), new)
 
     def _mark_robot_disk(self, cell: tuple[int, int]) -> None:
         g = self.map.geometry
