@@ -110,7 +110,10 @@ def test_navigator_statuses_and_bad_input():
     nav.set_goal(NavGoal(xy=(3.0, -2.0)))
     out = nav.step(Pose2D(-3, 0))
     assert out.status is NavStatus.TO_GOAL and np.hypot(*(out.plan.path_xy[-1] - (3, -2))) <= 0.45 + 0.05
-    assert nav.step(Pose2D(2.7, -2.1)).status is NavStatus.REACHED
+    vx, _, wz = out.command(Pose2D(-3, 0, 0.0))          # the waypoint lies ahead, a little to the right
+    assert vx > 0 and wz < 0
+    reached = nav.step(Pose2D(2.7, -2.1))
+    assert reached.status is NavStatus.REACHED and reached.command(Pose2D(2.7, -2.1)) == (0.0, 0.0, 0.0)
     with pytest.raises(PlanningError, match="not on the map"):
         nav.step(Pose2D(40.0, 0.0))
     nav.set_goal(NavGoal(xy=(30.0, 0.0)))

@@ -22,6 +22,7 @@ from quadrupedgpt.mapping.geometry import Pose2D
 from quadrupedgpt.mapping.instance_map import InstanceMap
 from quadrupedgpt.mapping.memory import Instance, InstanceMemory
 from quadrupedgpt.planning.costmap import CostConfig, CostMap, build_cost_map
+from quadrupedgpt.planning.follow import FollowConfig, velocity_command
 from quadrupedgpt.planning.frontier import frontier_mask
 from quadrupedgpt.planning.planner import FMMPlanner, Plan, PlannerConfig
 
@@ -70,6 +71,10 @@ class NavStep:
     cost_map: CostMap | None = None
     instance_id: int | None = None
     message: str = ""
+
+    def command(self, pose: Pose2D, config: FollowConfig = FollowConfig()) -> tuple[float, float, float]:
+        """The body velocity ``(vx, vy, wz)`` towards the waypoint (zeros when there is none)."""
+        return velocity_command(pose, self.waypoint_xy, config)
 
 
 class Navigator:
