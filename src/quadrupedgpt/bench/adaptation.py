@@ -15,11 +15,13 @@ import os
 import shlex
 import sys
 import zlib
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 from tqdm import tqdm
 
+from quadrupedgpt.adaptation.cache import code_fingerprint
 from quadrupedgpt.adaptation.config import LSSConfig
 from quadrupedgpt.adaptation.executors import ExecutorConfig
 from quadrupedgpt.adaptation.lss import LSSDecision, describe, planned_jobs, run_lss
@@ -42,6 +44,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--eval-seeds", type=int, default=5, help="fresh evaluation episodes per parameter set")
     p.add_argument("--random-sets", type=int, default=10, help="random parameter sets (Random baseline)")
     p.add_argument("--no-full-grid", action="store_true", help="skip the full-grid comparison")
+    p.add_argument("--random-terrain-seeds", type=int, default=0,
+                   help="selection seeds on terrains whose instance changes with the seed (uneven ground); "
+                        "0: as --selection-seeds")
     p.add_argument("--json", default=None, help="also write every number to this JSON file")
     p.add_argument("--out-dir", default="benchmarks")
     p.add_argument("--label", default="", help="suffix of the output names (adaptation_<backend><label>.md)")
@@ -55,9 +60,16 @@ def raw_physics_steps_per_s(seconds: float = 2.0) -> float:
     return measure(seconds)["raw_rtf"] * 50.0
 
 
+def seed_dependent(terrain: str) -> bool:
+    """Whether the terrain's instance changes with the seed (then robust selection needs more seeds)."""
+    return get_terrain(terrain, 0) != get_terrain(terrain, 1)
+
+
 def bench_terrain(terrain: str, args: argparse.Namespace, reasoner, executor, config: LSSConfig,
                   bar: tqdm) -> dict[str, Any]:
     """Every number for one terrain."""
+    if args.random_terrain_seeds and seed_dependent(terrain):
+        config = replace(config, selection_seeds=tuple(range(args.random_terrain_seeds)))
     description = describe(terrain)
     decisions: dict[str, LSSDecision] = {}
     ctx = MethodContext(terrain, description, reasoner, lss=lambda: decisions["halving"],
@@ -76,7 +88,8 @@ def bench_terrain(terrain: str, args: argparse.Namespace, reasoner, executor, co
         load["full_grid"] = os.getloadavg()[0]
         decisions["full_grid"], per_step, steps = full_grid(terrain, reasoner, executor, config, description,
                                                             loc, bar.update)
-        sweep_rows = sweep(per_step, steps, (*SCHEDULES, (config.halving.rungs, config.halving.keep)))
+        mine = (config.halving.rungs, config.halving.keep)
+        sweep_rows = sweep(per_step, steps, SCHEDULES if mine in SCHEDULES else (*SCHEDULES, mine))
         correlation = rank_correlation(per_step)
     # every method's parameter sets, evaluated together on the fresh seeds
     sets: dict[str, list] = {}
@@ -101,7 +114,8 @@ def bench_terrain(terrain: str, args: argparse.Namespace, reasoner, executor, co
                          "episodes": sum(s.episodes for s in ss), "params": [p.to_dict() for p in ps]}
     return {"terrain": terrain, "description": description, "methods": methods, "errors": errors,
             "decisions": {k: d.to_dict() for k, d in decisions.items()}, "eval_seeds": list(seeds),
-            "sweep": sweep_rows, "rank_correlation": correlation, "load": load}
+            "sweep": sweep_rows, "rank_correlation": correlation, "load": load,
+            "selection_seeds": list(config.selection_seeds)}
 
 
 def run(args: argparse.Namespace) -> int:
@@ -125,7 +139,7 @@ def run(args: argparse.Namespace) -> int:
     meta = {"command": "quadrupedgpt bench adaptation " + " ".join(shlex.quote(a) for a in sys.argv[3:]),
             "backend": backend, "raw_steps_per_s_per_core": raw, "workers": workers,
             "config": config.to_dict(), "eval_seeds": args.eval_seeds, "random_sets": args.random_sets,
-            "ablation": ABLATION_METHODS}
+            "ablation": ABLATION_METHODS, "code_fingerprint": code_fingerprint()}
     out_dir = Path(args.out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     plot = out_dir / f"adaptation_ablation_{backend}{args.label}.png"

@@ -113,10 +113,13 @@ def _params(results: list[Result]) -> list[str]:
 
 def markdown(results: list[Result], meta: dict[str, Any], plot_name: str) -> str:
     cfg, halving = meta["config"], meta["config"]["halving"]
-    sel = ", ".join(map(str, cfg["selection_seeds"]))
+    sel = "; ".join(f"{r['terrain']} {', '.join(map(str, r.get('selection_seeds', cfg['selection_seeds'])))}"
+                    for r in results)
     ev = results[0]["eval_seeds"] if results else [0]
     schedule = f"rungs {'-'.join(map(str, halving['rungs']))} steps, keep {halving['keep']:g}" if halving else "off"
     lines = [f"# Adaptation benchmark ({meta['backend']} reasoner)", "", f"Command: `{meta['command']}`", "",
+             (f"Code fingerprint (locomotion, robot, terrain, adaptation sources): "
+              f"`{meta.get('code_fingerprint', '?')}`."), "",
              (f"Percent of the maximum episodic reward over {cfg['control_steps']} control steps at 50 Hz, "
               f"v_x = 1.0 m/s, mean over evaluation seeds {ev[0]}..{ev[-1]} ({meta['eval_seeds']} episodes per "
               f"parameter set), which selection never saw (selection seeds: {sel})."), "",
