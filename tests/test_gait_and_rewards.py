@@ -40,3 +40,29 @@ def test_rewards_hand_computed():
     assert m.r_cv == pytest.approx((1.0 + math.exp(-4 / 10)) / 2)
     perfect = step_metrics(np.array([1.0, 0.0]), 0.0, cmd, np.ones(4), np.zeros((4, 3)), np.zeros((4, 3)))
     assert perfect.as_tuple() == (1.0, 1.0, 1.0, 1.0)
+
+
+def test_foothold_adaptation_steps_off_a_bump_edge():
+    from quadrupedgpt.locomotion.terrain_estimate import adapt_footholds
+
+    def bump(x, y):  # a 0.1 m smooth step centred at x = 0.5
+        return 0.05 * (1 + np.tanh((np.asarray(x) - 0.5) / 0.01))
+
+    moved = adapt_footholds(bump, np.array([[0.5, 0.0], [0.0, 0.0]]))
+    assert abs(moved[0, 0] - 0.5) >= 0.03        # off the edge, onto a flat part
+    np.testing.assert_allclose(moved[1], [0.0, 0.0])  # already flat: stays
+
+
+def test_ground_plane_from_feet_on_a_slope():
+    from quadrupedgpt.locomotion.terrain_estimate import GroundPlane, MapGround
+
+    slope = 0.2
+    feet = np.array([[0.2, 0.14, 0.04], [0.2, -0.14, 0.04], [-0.2, 0.14, -0.04], [-0.2, -0.14, -0.04]])
+    plane = GroundPlane(feet)
+    assert plane.height(0.1, 0.0) == pytest.approx(0.02)
+    pitch, roll = plane.pitch_roll(0.0)
+    assert pitch == pytest.approx(-math.atan(slope)) and roll == pytest.approx(0.0)
+    ground = MapGround(lambda x, y: slope * np.asarray(x))
+    ground.update(np.array([1.0, 0.0]), 0.0)
+    assert ground.height(1.5, 0.3) == pytest.approx(0.3)
+    assert ground.pitch_roll(0.0)[0] == pytest.approx(-math.atan(slope))

@@ -139,3 +139,14 @@ def test_each_gait_walks_on_flat_ground(gait):
                     config=EpisodeConfig(control_steps=500, command=VelocityCommand(vx=0.8)))
     assert not r.fell, r.fall_reason
     assert r.distance_m / r.sim_time_s >= 0.5
+
+
+@pytest.mark.parametrize("terrain", ["uphill_slope", "downhill_slope", "upward_stairs", "downward_stairs",
+                                     "uneven_ground"])
+def test_expert_presets_cross_the_benchmark_terrains(terrain):
+    from quadrupedgpt.locomotion.presets import expert_params
+
+    r = run_episode(terrain, expert_params(terrain), seed=1, config=EpisodeConfig(crossing_steps=250))
+    assert not r.fell, r.fall_reason
+    assert r.crossed_edge and r.edge_time_s is not None and r.edge_time_s < 10.0
+    assert r.steps == 250 and r.per_step.shape == (250, 4)   # metrics cover the 250-step window only

@@ -1,7 +1,8 @@
 """``quadrupedgpt bench locomotion``: the four metrics (percent of maximum) on the benchmark terrains.
 
 Each terrain runs ``--seeds`` episodes of 250 control steps (5 s) with v_x = 1.0 m/s; the table gives
-the mean metrics, the falls, and how many episodes reached the tile edge (4 m). Episodes run in a
+the mean metrics over those 250 steps, the falls, and how many episodes crossed to the tile edge (4 m)
+without a fall (an episode goes on for up to 250 more steps to reach the edge; metrics ignore them). Episodes run in a
 process pool (``--workers``). Results go to ``benchmarks/locomotion_<params>.md`` (and ``--json``).
 """
 
@@ -18,7 +19,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from quadrupedgpt.locomotion.episode import run_episode
+from quadrupedgpt.locomotion.episode import EpisodeConfig, run_episode
 from quadrupedgpt.locomotion.presets import resolve_params
 from quadrupedgpt.locomotion.rewards import METRICS
 from quadrupedgpt.terrain import TERRAIN_NAMES, get_terrain
@@ -35,7 +36,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def _one(job: tuple[str, str, int]) -> dict:
     terrain, params, seed = job
-    r = run_episode(get_terrain(terrain, seed=seed), resolve_params(params, terrain), seed)
+    r = run_episode(get_terrain(terrain, seed=seed), resolve_params(params, terrain), seed,
+                    EpisodeConfig(crossing_steps=250))
     return r.summary()
 
 
@@ -48,7 +50,7 @@ def evaluate(terrains: list[str], params: str, seeds: int, workers: int) -> dict
         rows = [r for r in results if r["terrain"] == t]
         table[t] = {m: float(np.mean([r[m] for r in rows])) for m in METRICS}
         table[t]["falls"] = sum(r["fell"] for r in rows)
-        table[t]["crossed_edge"] = sum(r["crossed_edge"] for r in rows)
+        table[t]["crossed_edge"] = sum(r["crossed_edge"] and not r["fell"] for r in rows)
         table[t]["episodes"] = len(rows)
         table[t]["params"] = rows[0]["params"]
     return table
@@ -58,7 +60,8 @@ def markdown(table: dict[str, dict], params: str, command: str) -> str:
     lines = [f"# Locomotion benchmark: `{params}` parameters", "",
              f"Command: `{command}`", "",
              "Percent of the maximum episodic reward (250 steps at 50 Hz, v_x = 1.0 m/s), mean over seeds.", "",
-             "| terrain | r_vxy | r_wz | r_cf | r_cv | falls | reached edge |", "|---|---|---|---|---|---|---|"]
+             "| terrain | r_vxy | r_wz | r_cf | r_cv | falls | crossed to the edge, no fall |",
+             "|---|---|---|---|---|---|---|"]
     for t, row in table.items():
         lines.append(f"| {t} | {row['r_vxy']:.2f} | {row['r_wz']:.2f} | {row['r_cf']:.2f} | {row['r_cv']:.2f} "
                      f"| {row['falls']}/{row['episodes']} | {row['crossed_edge']}/{row['episodes']} |")

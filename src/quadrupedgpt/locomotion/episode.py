@@ -32,6 +32,9 @@ class EpisodeConfig:
     fall_height_m: float = 0.10
     fall_tilt_rad: float = 1.0
     stop_at_edge: bool = False
+    # after the metric window, keep walking up to this many control steps more (or until the tile
+    # edge) to record whether and when the robot crosses to the edge; metrics use the window only
+    crossing_steps: int = 0
     # the controller reads the terrain's heights (an elevation map) rather than walking blind
     perceptive: bool = True
 
@@ -49,11 +52,13 @@ class EpisodeResult:
     metrics: dict[str, float]          # percent of maximum
     per_step: np.ndarray               # (steps, 4) r_vxy, r_wz, r_cf, r_cv
     sim_time_s: float
+    edge_time_s: float | None = None   # when the base first passed the tile edge (None: never)
 
     def summary(self) -> dict:
         return {"terrain": self.terrain, "seed": self.seed, "params": self.params, "steps": self.steps,
                 "fell": self.fell, "fall_reason": self.fall_reason, "distance_m": round(self.distance_m, 3),
-                "crossed_edge": self.crossed_edge, **{k: round(v, 2) for k, v in self.metrics.items()}}
+                "crossed_edge": self.crossed_edge, "edge_time_s": self.edge_time_s,
+                **{k: round(v, 2) for k, v in self.metrics.items()}}
 
 
 def make_sim(terrain: Terrain, seed: int, params: BehaviorParams) -> SimGo2:
@@ -94,33 +99,40 @@ def run_episode(terrain: "Terrain | str", params: BehaviorParams, seed: int = 0,
     cmd_arr = cmd.as_array()
     start_x = state.base_pos[0]
     per_step = np.zeros((config.control_steps, len(METRICS)))
-    fell, reason, steps, at_edge = False, None, 0, False
-    for k in range(config.control_steps):
+    fell, reason, steps, at_edge, edge_time = False, None, 0, False, None
+    for k in range(config.control_steps + config.crossing_steps):
         for _ in range(substeps):
             state = sim.state()
             sim.apply_torques(ctrl.compute(state, cmd, params))
             sim.step()
         state = sim.state()
-        m = step_metrics(state.base_lin_vel_body[:2], float(state.base_ang_vel[2]), cmd_arr,
-                         ctrl.desired_contact(), state.foot_force, state.foot_vel)
-        per_step[k] = m.as_tuple()
-        steps = k + 1
+        in_window = k < config.control_steps
+        if in_window:
+            m = step_metrics(state.base_lin_vel_body[:2], float(state.base_ang_vel[2]), cmd_arr,
+                             ctrl.desired_contact(), state.foot_force, state.foot_vel)
+            per_step[k] = m.as_tuple()
+            steps = k + 1
         if on_control_step is not None:
             on_control_step(sim)
         reason = _fall_reason(sim, state, terrain, config)
         if reason is not None:
             fell = True
-            per_step[k] = 0.0
+            if in_window:
+                per_step[k] = 0.0
             break
-        if config.stop_at_edge and state.base_pos[0] - start_x >= terrain.edge_distance_m:
-            at_edge = True
+        if edge_time is None and state.base_pos[0] - start_x >= terrain.edge_distance_m:
+            edge_time = sim.time_s
+            if config.stop_at_edge and in_window:
+                at_edge = True
+                break
+        if not in_window and edge_time is not None:
             break
     distance = float(state.base_pos[0] - start_x)
     denom = steps if at_edge else config.control_steps
     metrics = {name: float(per_step[:, i].sum() / denom * 100) for i, name in enumerate(METRICS)}
+    crossed = edge_time is not None
     return EpisodeResult(terrain.name or type(terrain).__name__, params.to_dict(), seed, steps, fell, reason,
-                         distance, distance >= terrain.edge_distance_m, metrics, per_step[:steps],
-                         sim.time_s)
+                         distance, crossed, metrics, per_step[:steps], sim.time_s, edge_time)
 
 
 def _fall_reason(sim: SimGo2, state, terrain: Terrain, config: EpisodeConfig) -> str | None:

@@ -133,7 +133,7 @@ class ConvexMPC:
         lo = np.tile([-cfg.mu * cfg.f_max_n, -cfg.mu * cfg.f_max_n, cfg.f_min_n], len(cols))
         hi = np.tile([cfg.mu * cfg.f_max_n, cfg.mu * cfg.f_max_n, cfg.f_max_n], len(cols))
         qp = proxsuite.proxqp.dense.QP(nv, 0, C.shape[0], True)
-        qp.settings.eps_abs = 1e-4
+        qp.settings.eps_abs = 1e-3
         qp.settings.verbose = False
         qp.init(H, g, None, None, C, np.full(C.shape[0], -1e4), np.zeros(C.shape[0]), lo, hi)
         qp.solve()

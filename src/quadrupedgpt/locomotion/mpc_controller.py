@@ -25,7 +25,7 @@ from quadrupedgpt.locomotion.controller import VelocityCommand
 from quadrupedgpt.locomotion.gait import GaitClock, desired_contact
 from quadrupedgpt.locomotion.mpc import ConvexMPC, MPCConfig, SRBModel
 from quadrupedgpt.locomotion.swing import raibert_foothold, swing_reference
-from quadrupedgpt.locomotion.terrain_estimate import GroundPlane, MapGround
+from quadrupedgpt.locomotion.terrain_estimate import GroundPlane, MapGround, adapt_footholds
 from quadrupedgpt.robot import go2
 from quadrupedgpt.robot.base import RobotState
 
@@ -45,6 +45,7 @@ class MPCControllerConfig:
     foothold_gain: float = 0.08
     terrain_pitch_gain: float = 1.0
     terrain_roll_gain: float = 0.0
+    adapt_footholds: bool = False     # with an elevation map: step on the flattest spot nearby (opt-in)
 
 
 class MPCController:
@@ -151,20 +152,19 @@ class MPCController:
     def _footholds(self, state: RobotState, command: VelocityCommand, params: BehaviorParams,
                    v_cmd_w: np.ndarray, height: float, yaw: float) -> np.ndarray:
         """(4, 2) world xy touch-down targets of each foot's next (or current) swing."""
-        c, s = np.cos(yaw), np.sin(yaw)
-        Rz = np.array([[c, -s], [s, c]])
         nominal = np.column_stack([go2.HIP_OFFSETS[:, 0], go2.LEG_SIDE * params.stance_width_m / 2])
         t_left = (1.0 - self.clock.swing_progress()) * self.clock.swing_duration_s
-        out = np.empty((4, 2))
-        v_xy = state.base_lin_vel[:2]
-        for leg in range(4):
-            yaw_td = command.wz * t_left[leg]
-            cy, sy = np.cos(yaw_td), np.sin(yaw_td)
-            rot_td = Rz @ np.array([[cy, -sy], [sy, cy]])
-            hip_td = state.base_pos[:2] + rot_td @ nominal[leg] + v_cmd_w * t_left[leg]
-            out[leg] = raibert_foothold(hip_td, v_xy, v_cmd_w, command.wz, self.clock.stance_duration_s,
-                                        height, self.cfg.foothold_gain)
-        return out
+        # heading of the body at each foot's touch-down, and its hip there
+        yaw_td = yaw + command.wz * t_left
+        c, s = np.cos(yaw_td), np.sin(yaw_td)
+        hip_td = state.base_pos[:2] + np.column_stack([c * nominal[:, 0] - s * nominal[:, 1],
+                                                       s * nominal[:, 0] + c * nominal[:, 1]])
+        hip_td += v_cmd_w * t_left[:, None]
+        nominal_td = raibert_foothold(hip_td, state.base_lin_vel[:2], v_cmd_w, command.wz,
+                                      self.clock.stance_duration_s, height, self.cfg.foothold_gain)
+        if self.ground_height is None or not self.cfg.adapt_footholds:
+            return nominal_td
+        return adapt_footholds(self.ground_height, nominal_td)
 
     def _solve_mpc(self, state: RobotState, command: VelocityCommand, params: BehaviorParams,
                    v_cmd_w: np.ndarray, height: float, footholds: np.ndarray) -> np.ndarray:

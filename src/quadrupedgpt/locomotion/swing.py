@@ -34,6 +34,6 @@ def swing_reference(p0: np.ndarray, pf: np.ndarray, s: float, duration_s: float,
 
 def raibert_foothold(hip_td_xy: np.ndarray, v_xy: np.ndarray, v_cmd_xy: np.ndarray, wz_cmd: float,
                      stance_s: float, height_m: float, k_v: float = 0.08) -> np.ndarray:
-    """(2,) touch-down point in the world frame for a hip expected at ``hip_td_xy`` at touch-down."""
+    """Touch-down point(s) (..., 2) in the world frame for hip(s) expected at ``hip_td_xy`` at touch-down."""
     centrifugal = 0.5 * np.sqrt(height_m / GRAVITY) * np.array([v_xy[1] * wz_cmd, -v_xy[0] * wz_cmd])
     return hip_td_xy + v_cmd_xy * stance_s / 2 + k_v * (v_xy - v_cmd_xy) + centrifugal

@@ -112,3 +112,24 @@ class MapGround:
     height = GroundPlane.height
     normal = GroundPlane.normal
     pitch_roll = GroundPlane.pitch_roll
+
+
+def adapt_footholds(height_fn, footholds: np.ndarray, radius_m: float = 0.06, spacing_m: float = 0.03,
+                    slope_weight: float = 1.0, distance_weight: float = 20.0) -> np.ndarray:
+    """Move each nominal foothold (N, 2) to the least sloped nearby spot of the elevation map.
+
+    Candidates lie on a grid of ``spacing_m`` within ``radius_m``; each scores
+    slope_weight · |∇h| + distance_weight · |offset|², with ∇h from central differences of ±1 cm.
+    """
+    r = np.arange(-radius_m, radius_m + 1e-9, spacing_m)
+    ox, oy = np.meshgrid(r, r)
+    keep = ox ** 2 + oy ** 2 <= radius_m ** 2 + 1e-12
+    off = np.column_stack([ox[keep], oy[keep]])                       # (K, 2)
+    cand = footholds[:, None, :] + off[None, :, :]                    # (N, K, 2)
+    e = 0.01
+    cx, cy = cand[..., 0], cand[..., 1]
+    gx = (height_fn(cx + e, cy) - height_fn(cx - e, cy)) / (2 * e)
+    gy = (height_fn(cx, cy + e) - height_fn(cx, cy - e)) / (2 * e)
+    score = slope_weight * np.hypot(gx, gy) + distance_weight * np.sum(off ** 2, axis=1)[None, :]
+    best = np.argmin(score, axis=1)
+    return cand[np.arange(len(footholds)), best]

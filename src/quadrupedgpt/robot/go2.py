@@ -6,6 +6,7 @@ Leg frame: origin at the hip (abduction) joint, axes parallel to the base frame.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,21 +38,18 @@ class LegIK:
     def solve(self, p: np.ndarray) -> np.ndarray:
         """Joint angles (hip, thigh, calf) that place the foot centre at ``p`` (leg frame, m).
         Points out of reach are pulled onto the workspace boundary."""
-        x, y, z = p
+        x, y, z = float(p[0]), float(p[1]), float(p[2])
         l0 = self.side * THIGH_OFFSET_M
-        r_yz = np.hypot(y, z)
-        r_yz = max(r_yz, abs(l0) + 1e-6)
-        d = np.sqrt(max(r_yz ** 2 - l0 ** 2, 1e-12))     # length of the leg in the sagittal plane
+        r_yz = max(math.hypot(y, z), abs(l0) + 1e-6)
+        d = math.sqrt(max(r_yz ** 2 - l0 ** 2, 1e-12))     # length of the leg in the sagittal plane
         # rotate (l0, -d) onto (y, z) about the x axis
-        hip = np.arctan2(y, -z) - np.arctan2(l0, d)
-        L = np.hypot(x, d)
-        L = np.clip(L, 1e-4, THIGH_LENGTH_M + CALF_LENGTH_M - 1e-4)
+        hip = math.atan2(y, -z) - math.atan2(l0, d)
+        L = min(max(math.hypot(x, d), 1e-4), THIGH_LENGTH_M + CALF_LENGTH_M - 1e-4)
         cos_k = (L ** 2 - THIGH_LENGTH_M ** 2 - CALF_LENGTH_M ** 2) / (2 * THIGH_LENGTH_M * CALF_LENGTH_M)
-        knee = -np.arccos(np.clip(cos_k, -1.0, 1.0))
-        alpha = np.arctan2(-x, d)
-        beta = np.arctan2(CALF_LENGTH_M * np.sin(-knee), THIGH_LENGTH_M + CALF_LENGTH_M * np.cos(-knee))
-        thigh = alpha + beta
-        return np.array([hip, thigh, knee])
+        knee = -math.acos(min(max(cos_k, -1.0), 1.0))
+        alpha = math.atan2(-x, d)
+        beta = math.atan2(CALF_LENGTH_M * math.sin(-knee), THIGH_LENGTH_M + CALF_LENGTH_M * math.cos(-knee))
+        return np.array([hip, alpha + beta, knee])
 
 
 def leg_ik(leg: int, p_leg: np.ndarray) -> np.ndarray:

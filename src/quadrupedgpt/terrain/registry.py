@@ -24,7 +24,11 @@ BENCHMARK: dict[str, Callable[[int], Terrain]] = {
     "downward_stairs": lambda seed: Stairs(
         step_width_m=0.5, step_height_m=0.1, platform_size_m=1.0, name="downward_stairs"
     ),
-    "uneven_ground": lambda seed: Uneven(min_height_m=0.0, max_height_m=0.2, seed=seed, name="uneven_ground"),
+    # legged_gym's random ground has no platform; like the other tiles, the benchmark one gets a 1 m
+    # start platform so that the robot starts standing on its four feet.
+    "uneven_ground": lambda seed: Uneven(
+        min_height_m=0.0, max_height_m=0.2, seed=seed, platform_size_m=1.0, name="uneven_ground"
+    ),
 }
 TERRAIN_NAMES: tuple[str, ...] = tuple(BENCHMARK)
 
