@@ -56,19 +56,30 @@ class ConvexMPC:
         self.cfg = config
         n = config.horizon
         self._Q = np.tile(np.asarray(config.q_weights, dtype=float), n)
+        i_idx, j_idx = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+        self._lag = np.clip(i_idx - j_idx, 0, None)
+        self._col = j_idx
+        self._causal = (i_idx >= j_idx)[..., None, None].astype(float)
+        self._normal: np.ndarray | None = None
         self.set_ground_normal(np.array([0.0, 0.0, 1.0]))
         self.last_forces = np.zeros((4, 3))
+        self.next_forces = np.zeros((4, 3))
         self.failures = 0
 
     def set_ground_normal(self, normal: np.ndarray) -> None:
         """Align the friction pyramid with the ground normal (world frame): rows t₁ − μn, −t₁ − μn,
         t₂ − μn, −t₂ − μn (≤ 0) for one foot's force; f_z is boxed in [f_min, f_max]."""
+        if self._normal is not None and np.allclose(normal, self._normal, atol=1e-4):
+            return
+        self._normal = np.array(normal, dtype=float)
         n = np.asarray(normal, dtype=float) / np.linalg.norm(normal)
         t1 = np.cross([0.0, 1.0, 0.0], n)
         t1 /= np.linalg.norm(t1)
         t2 = np.cross(n, t1)
         mu = self.cfg.mu
-        self._fric = np.array([t1 - mu * n, -t1 - mu * n, t2 - mu * n, -t2 - mu * n, n])
+        self._fric = np.array([t1 - mu * n, -t1 - mu * n, t2 - mu * n, -t2 - mu * n])
+        # block-diagonal rows for every (step, foot) pair of the horizon; a solve uses the top-left part
+        self._C = np.kron(np.eye(4 * self.cfg.horizon), self._fric)
 
     def _dynamics(self, yaw: float, r_feet: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Discrete A (12x12) and per-step B (N, 12, 12) for foot positions ``r_feet`` (N, 4, 3)
@@ -102,7 +113,7 @@ class ConvexMPC:
         n = cfg.horizon
         contact = np.asarray(contact, dtype=bool)
         if not contact.any():
-            self.last_forces = np.zeros((4, 3))
+            self.last_forces = self.next_forces = np.zeros((4, 3))
             return self.last_forces
         r_feet = np.broadcast_to(r_feet, (n, 4, 3))
         A, Bs = self._dynamics(x0[2], r_feet)
@@ -115,10 +126,8 @@ class ConvexMPC:
         # X_{i+1} = A^(i+1) x0 + sum_{j<=i} A^(i-j) (B_j u_j + d),  i = 0..N-1
         free = np.einsum("kab,b->ka", Apow[1:], x0)
         drift = np.cumsum(np.einsum("kab,b->ka", Apow[:n], d), axis=0)
-        G = np.einsum("kab,jbc->kjac", Apow[:n], Bs)                 # G[k, j] = A^k B_j
-        i_idx, j_idx = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
-        lag = i_idx - j_idx
-        full = np.where((lag >= 0)[..., None, None], G[np.clip(lag, 0, None), j_idx], 0.0)  # (i, j, 12, 12)
+        G = np.matmul(Apow[:n, None], Bs[None])                      # G[k, j] = A^k B_j
+        full = G[self._lag, self._col] * self._causal                 # (i, j, 12, 12): A^(i-j) B_j, j <= i
         cols = np.flatnonzero(contact.reshape(-1))          # active (step, foot) pairs
         steps, feet = np.divmod(cols, 4)
         nv = 3 * len(cols)
@@ -129,22 +138,26 @@ class ConvexMPC:
         BtL = Bqp.T * self._Q
         H = 2e3 * (BtL @ Bqp + cfg.force_weight * np.eye(nv))   # scaled by 1e3 for the solver
         g = 2e3 * BtL @ err
-        C = np.kron(np.eye(len(cols)), self._fric[:4])
+        C = self._C[: 4 * len(cols), : 3 * len(cols)]
         lo = np.tile([-cfg.mu * cfg.f_max_n, -cfg.mu * cfg.f_max_n, cfg.f_min_n], len(cols))
         hi = np.tile([cfg.mu * cfg.f_max_n, cfg.mu * cfg.f_max_n, cfg.f_max_n], len(cols))
         qp = proxsuite.proxqp.dense.QP(nv, 0, C.shape[0], True)
         qp.settings.eps_abs = 1e-3
         qp.settings.verbose = False
-        qp.init(H, g, None, None, C, np.full(C.shape[0], -1e4), np.zeros(C.shape[0]), lo, hi)
+        qp.init(H, g, None, None, C, np.full(C.shape[0], -1e4), np.zeros(C.shape[0]), lo, hi,
+                compute_preconditioner=False)
         qp.solve()
         u = qp.results.x
         if qp.results.info.status != proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED or not np.all(np.isfinite(u)):
             # keep the last good forces for the feet that still stand rather than act on garbage
             self.failures += 1
+            self.next_forces = self.last_forces * contact[min(1, n - 1)][:, None]
             return self.last_forces * contact[0][:, None]
-        forces = np.zeros((4, 3))
+        plan = np.zeros((2, 4, 3))
         for c, (j, i) in enumerate(zip(steps, feet)):
-            if j == 0:
-                forces[i] = u[3 * c:3 * c + 3]
-        self.last_forces = forces
-        return forces
+            if j < 2:
+                plan[j, i] = u[3 * c:3 * c + 3]
+        self.last_forces = plan[0]
+        # forces planned for the next step, for feet that touch down before the next solve
+        self.next_forces = plan[1]
+        return plan[0]

@@ -73,6 +73,8 @@ class MPCController:
         self.prev_stance = np.ones(4, dtype=bool)
         self._awaiting_touchdown = np.zeros(4, dtype=bool)
         self.forces = np.zeros((4, 3))
+        self.next_forces = np.zeros((4, 3))
+        self.solved_stance = np.ones(4, dtype=bool)
         self._steps = 0
         self.foot_target = state.foot_pos.copy()
 
@@ -102,6 +104,8 @@ class MPCController:
         footholds = self._footholds(state, command, params, v_cmd_w, height, yaw)
         if self._steps % cfg.mpc_period_steps == 0:
             self.forces = self._solve_mpc(state, command, params, v_cmd_w, height, footholds)
+            self.next_forces = self.mpc.next_forces
+            self.solved_stance = stance.copy()
         self._steps += 1
 
         tau = np.zeros(12)
@@ -111,7 +115,9 @@ class MPCController:
             J = state.foot_jac[leg]
             sl = slice(3 * leg, 3 * leg + 3)
             if stance[leg]:
-                tau[sl] = -J.T @ self.forces[leg] - cfg.stance_kd * (J.T @ state.foot_vel[leg])
+                # a foot that touched down since the last solve takes the force planned for the next step
+                f = self.forces[leg] if self.solved_stance[leg] else self.next_forces[leg]
+                tau[sl] = -J.T @ f - cfg.stance_kd * (J.T @ state.foot_vel[leg])
             else:
                 pf = np.array([footholds[leg, 0], footholds[leg, 1],
                                float(self.plane.surface(*footholds[leg])) + go2.FOOT_RADIUS_M])
