@@ -29,8 +29,9 @@ from quadrupedgpt.reasoning.planner import plan_instruction
 from quadrupedgpt.skills.registry import SKILLS, Posture, SkillCall, validate_call
 from quadrupedgpt.skills.runner import SkillResult, SkillRunner
 
-#: navigate_to outcomes that another attempt cannot change (the map was explored or the goal walled in).
-FINAL_NAV_STATUSES = frozenset({"exhausted", "unreachable", "not_found"})
+#: navigate_to endings that another attempt cannot change (everything reachable was explored and the
+#: goal is not there, or it is walled in by cost-1 cells); the navigation layer reports ``ending``.
+FINAL_NAV_ENDINGS = frozenset({"no_reachable_goal", "exhausted", "unreachable"})
 
 
 @dataclass(frozen=True)
@@ -60,7 +61,8 @@ def fell(result: SkillResult, posture: Posture | None) -> bool:
 
 def final_navigation_failure(result: SkillResult) -> bool:
     """A navigate_to that ended after exploring everything reachable or with the goal unreachable."""
-    return result.skill == "navigate_to" and str(result.data.get("status", "")).lower() in FINAL_NAV_STATUSES
+    ending = str(result.data.get("ending", result.data.get("status", ""))).lower()
+    return result.skill == "navigate_to" and ending in FINAL_NAV_ENDINGS
 
 
 @dataclass

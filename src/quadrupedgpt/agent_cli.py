@@ -10,7 +10,7 @@ import argparse
 from pathlib import Path
 
 from quadrupedgpt.agent import Agent
-from quadrupedgpt.agent_navigation import save_final_maps
+from quadrupedgpt.agent_navigation import GAITS, attach_navigation, save_final_maps
 from quadrupedgpt.agent_report import AgentReport
 from quadrupedgpt.agent_session import SessionConfig, SimSession
 from quadrupedgpt.agent_trace import Trace
@@ -32,6 +32,9 @@ def add_session_arguments(p: argparse.ArgumentParser, default_out: str) -> None:
     p.add_argument("--no-video", action="store_true", help="write no video (faster)")
     p.add_argument("--viewer", action="store_true", help="watch live in mujoco.viewer (needs a display)")
     p.add_argument("--rerun", default=None, metavar="OUT.rrd", help="also write a Rerun recording (rerun-sdk)")
+    p.add_argument("--gaits", default="presets", choices=GAITS,
+                   help="behaviour parameters per terrain while walking: the expert presets (default) or "
+                        "LSS (one search per terrain kind met, minutes each, cached in DIR/lss-cache)")
     add_reasoner_arguments(p)
 
 
@@ -57,14 +60,9 @@ def open_session(args: argparse.Namespace) -> tuple[SimSession, Agent, Trace, Pa
                                        speech_dir=out / "speech"))
     agent = Agent(reasoner, session.runner, trace)
     agent.preflight()
-    session.navigation = _navigation(session, agent)
+    session.navigation = attach_navigation(session.runner, session.world, agent.reasoner, gaits=args.gaits,
+                                           lss_cache_dir=str(out / "lss-cache"))
     return session, agent, trace, out
-
-
-def _navigation(session: SimSession, agent: Agent):
-    from quadrupedgpt.agent_navigation import attach_navigation
-
-    return attach_navigation(session.runner, session.world, agent.reasoner)
 
 
 def finish(session: SimSession, trace: Trace, out: Path, reports: list[AgentReport]) -> list[Path]:

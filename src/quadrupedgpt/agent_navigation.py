@@ -1,42 +1,93 @@
-"""navigate_to for the agent's simulation: the navigation layer's closed loop (perception, map,
-planning, walking) registered on the :class:`~quadrupedgpt.skills.sim_runner.SimSkillRunner`.
+"""navigate_to for the agent's simulation: the navigation layer's closed loop (head camera, open-vocabulary
+masks, instance map, cost map, fast marching, gait switching, MPC walking; ``quadrupedgpt.navigation``)
+registered on the :class:`~quadrupedgpt.skills.sim_runner.SimSkillRunner`, keeping each run's result so
+that the final semantic and cost maps can be drawn.
 
-Until the navigation layer provides its registration function, the runner has no navigate_to and a
-plan that needs one stops with the runner's clear "not available" error.
+The skill calls ``navigation.navigate`` as the navigation layer's own ``register_navigate_to`` does,
+with the agent's (recording) reasoner, and remembers the :class:`NavResult`.
 """
 
 from __future__ import annotations
 
-import importlib
+import importlib.util
 import logging
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from quadrupedgpt.errors import ConfigError
 from quadrupedgpt.reasoning.base import Reasoner
+from quadrupedgpt.skills.registry import SkillCall
+from quadrupedgpt.skills.runner import Outcome
 from quadrupedgpt.skills.sim_runner import SimSkillRunner
 from quadrupedgpt.world.build import World
 
 log = logging.getLogger(__name__)
 
-#: where the navigation layer's registration function lives: "module:function".
-NAVIGATION_ENTRY = "quadrupedgpt.navigation:register_navigate_to"
+GAITS = ("presets", "lss")
 
 
-def attach_navigation(runner: SimSkillRunner, world: World, reasoner: Reasoner) -> Any:
-    """Register navigate_to on ``runner``; returns the navigation layer's handle (for the final maps),
-    or None when the layer is not installed."""
-    module, fn = NAVIGATION_ENTRY.split(":")
-    try:
-        register = getattr(importlib.import_module(module), fn)
-    except (ImportError, AttributeError):
-        log.warning("navigate_to is not available yet (%s not found); plans that walk will stop there",
-                    NAVIGATION_ENTRY)
+@dataclass
+class NavigationHandle:
+    """What navigate_to runs have produced in this session (``results``: one NavResult per call)."""
+
+    world: World
+    results: list[Any] = field(default_factory=list)
+
+    @property
+    def last(self) -> Any:
+        return self.results[-1] if self.results else None
+
+
+def attach_navigation(runner: SimSkillRunner, world: World, reasoner: Reasoner, gaits: str = "presets",
+                      segmenter: Any = None, lss_cache_dir: str | None = None) -> NavigationHandle | None:
+    """Register navigate_to on ``runner`` (the runner's sim must hold ``world``). ``gaits``: ``presets``
+    (the expert presets per terrain, instant) or ``lss`` (one LSS search per terrain kind met, cached in
+    ``lss_cache_dir``). ``segmenter``: default the simulation oracle. None (and a warning) when the
+    navigation layer is not installed."""
+    if gaits not in GAITS:
+        raise ConfigError(f"unknown gait source {gaits!r}; allowed: {', '.join(GAITS)}")
+    if importlib.util.find_spec("quadrupedgpt.navigation") is None:
+        log.warning("the navigation layer (quadrupedgpt.navigation) is not installed: no navigate_to; "
+                    "plans that walk stop there")
         return None
-    return register(runner, world, reasoner)
+    from quadrupedgpt.navigation import HeightMap, LSSGaits, NavConfig, PresetGaits, navigate
+
+    source = PresetGaits() if gaits == "presets" else LSSGaits(cache_dir=lss_cache_dir)
+    heights = HeightMap.from_world(world)
+    handle = NavigationHandle(world)
+
+    def navigate_to(run: SimSkillRunner, call: SkillCall) -> Outcome:
+        result = navigate(run, world, str(call.args["instruction"]), reasoner, segmenter, source, NavConfig(),
+                          "costmap", heights)
+        handle.results.append(result)
+        o = result.outcome
+        data = {**result.summary(), "trajectory": result.monitor.track.trajectory[::10]}
+        return Outcome(o.ok, "" if o.ok else f"{o.ending.value}: {o.reason}", data)
+
+    runner.register("navigate_to", navigate_to)
+    return handle
 
 
-def save_final_maps(handle: Any, out_dir: Path) -> list[Path]:
-    """The final semantic map and cost map PNGs of the last navigation (none if nothing navigated)."""
-    if handle is None:
+def save_final_maps(handle: NavigationHandle | None, out_dir: Path) -> list[Path]:
+    """The last navigation's semantic map and cost map with its final path, as PNGs (none if nothing
+    was navigated)."""
+    if handle is None or handle.last is None:
         return []
-    return []
+    from quadrupedgpt.mapping.pictures import save_map_figure
+
+    result = handle.last
+    step = result.outcome.last_step
+    cost = step.cost_map.cost if step is not None and step.cost_map is not None else None
+    path_rc = step.plan.path_rc if step is not None and step.plan is not None else None
+    track = result.monitor.track.trajectory
+    geometry = result.loop.mapper.map.geometry
+    if track:
+        import numpy as np
+
+        path_rc = geometry.world_to_rc(np.asarray(track, float)[:, 1:3])   # where the robot walked (t, x, y)
+    title = f"{handle.world.name}: '{result.task.instruction}' ({result.outcome.ending.value})"
+    out = Path(out_dir)
+    sem = save_map_figure(out / "semantic_map.png", result.loop.mapper.map, None, path_rc, title=title)
+    both = save_map_figure(out / "cost_map.png", result.loop.mapper.map, cost, path_rc, title=title)
+    return [sem, both]

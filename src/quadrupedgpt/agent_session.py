@@ -86,15 +86,15 @@ def import_rerun() -> Any:
 
 
 class SimSession:
-    """The simulated Go2 in a named world, with its skill runner (see the module docstring)."""
+    """The simulated Go2 in a named world (or ``world``), with its skill runner (see the module docstring)."""
 
-    def __init__(self, config: SessionConfig) -> None:
+    def __init__(self, config: SessionConfig, world: World | None = None) -> None:
         if config.viewer and not has_display():
             raise ConfigError("--viewer needs a display (DISPLAY or WAYLAND_DISPLAY is not set); "
                               "use --video out.mp4 on a headless machine")
         self.rr = import_rerun() if config.rerun is not None else None
         self.config = config
-        self.world = make_world(config.world, config.seed)
+        self.world = world if world is not None else make_world(config.world, config.seed)
         self.sim = robot_in_world(self.world)
         speaker = default_speaker(config.speech_dir)
         self.runner = SimSkillRunner(self.sim, SimSkillConfig(callback_hz=config.video_fps), speaker=speaker,

@@ -32,6 +32,8 @@ BENCHMARKS: dict[str, tuple[str, str]] = {
     "instructions": ("quadrupedgpt.bench.instructions", "instruction decomposition against the gold set"),
     "mapping": ("quadrupedgpt.bench.mapping", "2D instance map vs ground truth on generated worlds (IoU, counts, centroids)"),
     "adaptation": ("quadrupedgpt.bench.adaptation", "LSS vs Fixed/Random/Expert/Auto on the terrains, ablation, halving, speed"),
+    "agent": ("quadrupedgpt.bench.agent", "the whole agent: the paper's example over seeds and the shipped multi-step tasks"),
+    "navigation": ("quadrupedgpt.bench.navigation", "navigate_to closed loop on seeded worlds: cost map vs no cost"),
 }
 
 

@@ -27,7 +27,7 @@ class FakeNavigateTo:
     one repeats)."""
 
     def __init__(self, *outcomes: Outcome, hold_s: float = 0.5) -> None:
-        self.outcomes = list(outcomes) or [Outcome(True, "", {"status": "reached"})]
+        self.outcomes = list(outcomes) or [Outcome(True, "", {"ending": "reached"})]
         self.calls: list[dict] = []
         self.hold_s = hold_s
 

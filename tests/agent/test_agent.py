@@ -70,7 +70,7 @@ def test_example_plan_runs_in_order_and_is_traced(runner, fake_nav, tmp_path):
 
 
 def test_failed_skill_is_replanned_once_then_succeeds(runner, fake_nav):
-    nav = fake_nav(Outcome(False, "timed out after 60 s", {"status": "timeout"}), Outcome(True, "", {}))
+    nav = fake_nav(Outcome(False, "timeout: goal not reached within 60 s", {"ending": "timeout"}), Outcome(True, "", {}))
     runner.register("navigate_to", nav)
     agent = Agent(make_reasoner(), runner)
     report = agent.execute(EXAMPLE)
@@ -84,16 +84,16 @@ def test_failed_skill_is_replanned_once_then_succeeds(runner, fake_nav):
 
 
 def test_failing_again_stops_and_skips_the_rest(runner, fake_nav):
-    runner.register("navigate_to", fake_nav(Outcome(False, "timed out after 60 s", {"status": "timeout"})))
+    runner.register("navigate_to", fake_nav(Outcome(False, "timeout: goal not reached within 60 s", {"ending": "timeout"})))
     report = Agent(make_reasoner(), runner, config=AgentConfig(max_replans=1)).execute(EXAMPLE)
-    assert report.status == "stopped" and "navigate_to failed: timed out" in report.reason
+    assert report.status == "stopped" and "navigate_to failed: timeout: goal not reached" in report.reason
     assert "sit_down" not in [s.call.name for s in report.steps] and report.replans == 1
     assert base_height(runner) > 0.26          # still standing where navigation left it
 
 
 def test_target_not_found_after_exploring_stops_without_replanning(runner, fake_nav):
-    why = "'purple elephant' not in memory and no frontier left to explore"
-    runner.register("navigate_to", fake_nav(Outcome(False, why, {"status": "exhausted"})))
+    why = "no_reachable_goal: 'purple elephant' not in memory and no frontier left to explore"
+    runner.register("navigate_to", fake_nav(Outcome(False, why, {"ending": "no_reachable_goal"})))
     agent = Agent(make_reasoner(), runner)
     report = agent.execute("find the purple elephant and sit next to it")
     assert report.status == "stopped" and why in report.reason and report.replans == 0

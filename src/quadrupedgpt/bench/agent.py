@@ -1,0 +1,95 @@
+"""``quadrupedgpt bench agent``: the whole agent on the simulated Go2. The paper's example task in
+``bed_grass_clothes`` over ``--seeds`` world seeds (target: at least 9 of 10 with every subgoal in
+order and the robot sitting within 0.5 m of the blue clothes), then the shipped multi-step tasks
+(``bench/data/agent_tasks.jsonl``), including a target that does not exist and one that cannot be
+reached, which must end with a clear report. Writes ``agent.md`` and ``agent.json`` under ``--out-dir``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+from quadrupedgpt.bench.agent_tasks import AgentTask, bench_world, example_task, judge, load_tasks
+
+
+def run_task(task: AgentTask, seed: int, gaits: str = "presets", trace_dir: str | None = None) -> dict[str, Any]:
+    """Carry out one task with the offline reasoner in a fresh simulation; the judged result."""
+    import os
+
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    from quadrupedgpt.agent import Agent
+    from quadrupedgpt.agent_navigation import attach_navigation
+    from quadrupedgpt.agent_session import SessionConfig, SimSession
+    from quadrupedgpt.agent_trace import Trace
+    from quadrupedgpt.reasoning import make_reasoner
+
+    world = bench_world(task.world, seed)
+    session = SimSession(SessionConfig(world=task.world, seed=seed), world=world)
+    trace = Trace(Path(trace_dir) / f"{task.id}_seed{seed}.jsonl" if trace_dir else None)
+    agent = Agent(make_reasoner(), session.runner, trace)
+    attach_navigation(session.runner, world, agent.reasoner, gaits=gaits)
+    t0 = time.perf_counter()
+    report = agent.execute(task.instruction)
+    wall = time.perf_counter() - t0
+    trace.close()
+    posture = session.runner.posture()
+    xy = session.sim.state().base_pos[:2]
+    ok, problems = judge(task, report, world, xy, posture.value if posture else None)
+    nav = [s.result.data for s in report.steps if s.call.name == "navigate_to"]
+    return {"id": task.id, "world": task.world, "seed": seed, "instruction": task.instruction, "success": ok,
+            "problems": problems, "status": report.status, "reason": report.reason,
+            "skills": [f"{s.call.name}{'' if s.result.ok else '(failed)'}" for s in report.steps],
+            "replans": report.replans, "recoveries": report.recoveries,
+            "robot_time_s": round(session.sim.time_s, 1), "wall_s": round(wall, 1),
+            "goal_distance_m": _finite(nav[-1].get("goal_distance_m")) if nav else None,
+            "falls": sum(int(d.get("falls", 0)) for d in nav)}
+
+
+def _finite(x: Any) -> float | None:
+    return float(x) if isinstance(x, (int, float)) and math.isfinite(x) else None
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--seeds", type=int, default=10, help="seeds of the example world (default 10)")
+    p.add_argument("--tasks", default=None, metavar="JSONL", help="task file (default: the shipped set)")
+    p.add_argument("--only", nargs="*", default=None, metavar="ID", help="run only these task ids "
+                   "('example' for the example task)")
+    p.add_argument("--workers", type=int, default=2, help="parallel processes (default 2)")
+    p.add_argument("--gaits", default="presets", choices=["presets", "lss"], help="gait source while walking")
+    p.add_argument("--out-dir", default="benchmarks", help="where agent.md / agent.json go")
+    p.add_argument("--trace-dir", default=None, metavar="DIR", help="also keep each episode's trace here")
+
+
+def _jobs(args: argparse.Namespace) -> list[tuple[AgentTask, int]]:
+    jobs = [(example_task(), s) for s in range(args.seeds)]
+    jobs += [(t, 0) for t in load_tasks(args.tasks)]
+    if args.only:
+        jobs = [j for j in jobs if j[0].id in args.only]
+    return jobs
+
+
+def run(args: argparse.Namespace) -> int:
+    from quadrupedgpt.bench.agent_report import write_report
+
+    jobs = _jobs(args)
+    t0 = time.perf_counter()
+    rows: list[dict[str, Any]] = []
+    with ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
+        futures = [pool.submit(run_task, task, seed, args.gaits, args.trace_dir) for task, seed in jobs]
+        for fut in futures:
+            row = fut.result()
+            rows.append(row)
+            mark = "ok  " if row["success"] else "FAIL"
+            print(f"{mark} {row['id']:8s} seed {row['seed']:2d}  {row['wall_s']:6.1f} s  "
+                  f"{'; '.join(row['problems'])[:150]}", flush=True)
+    out = Path(args.out_dir)
+    md = write_report(rows, out, time.perf_counter() - t0, args)
+    (out / "agent.json").write_text(json.dumps(rows, indent=1) + "\n")
+    print(f"wrote {md} and {out / 'agent.json'}")
+    return 0

@@ -1,0 +1,56 @@
+"""The agent benchmark's Markdown report."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import platform
+from pathlib import Path
+from typing import Any
+
+
+def _rate(rows: list[dict[str, Any]]) -> str:
+    k = sum(r["success"] for r in rows)
+    return f"{k}/{len(rows)}" + (f" ({100 * k / len(rows):.0f} %)" if rows else "")
+
+
+def _cell(text: Any) -> str:
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def write_report(rows: list[dict[str, Any]], out_dir: Path, wall_s: float, args: argparse.Namespace) -> Path:
+    """Write ``agent.md``: success rates, then one line per episode."""
+    example = [r for r in rows if r["id"] == "example"]
+    shipped = [r for r in rows if r["id"] != "example"]
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    lines = [
+        "# Agent benchmark",
+        "",
+        ("`quadrupedgpt bench agent` — the whole agent (offline reasoner, oracle segmenter, "
+        f"gaits: {args.gaits}) on the simulated Go2: instruction → plan → skills with feedback → judged "
+        "against the simulator's ground truth (skills done in order, final posture measured from the body, "
+        "base within 0.5 m of the target object's footprint; for impossible tasks: a clear stop)."),
+        "",
+        "| set | success |",
+        "|---|---|",
+        f"| paper's example task, `bed_grass_clothes`, {len(example)} seeds (target ≥ 9/10) | {_rate(example)} |",
+        f"| shipped multi-step tasks (`bench/data/agent_tasks.jsonl`) | {_rate(shipped)} |",
+        "",
+        (f"Wall time {wall_s / 60:.1f} min with {args.workers} worker process(es) on {platform.machine()} "
+        f"({os.cpu_count()} CPUs, load average {load:.1f} at the end)."),
+        "",
+        "| task | world | seed | instruction | result | skills run | distance to target (m) | robot s | wall s | why not (or the stop's report) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        d = r["goal_distance_m"]
+        dist = f"{d:.2f}" if isinstance(d, (int, float)) and math.isfinite(d) else "-"
+        why = "; ".join(r["problems"]) or (r["reason"] if r["status"] != "done" else "")
+        lines.append(f"| {r['id']} | {r['world']} | {r['seed']} | {_cell(r['instruction'])} | "
+                     f"{'ok' if r['success'] else 'FAIL'} | {_cell(' → '.join(r['skills']))} | {dist} | "
+                     f"{r['robot_time_s']} | {r['wall_s']} | {_cell(why)[:300]} |")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path = out_dir / "agent.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path

@@ -1,0 +1,121 @@
+"""The agent benchmark's tasks and how each is judged against ground truth.
+
+A task: a world, an instruction, the skills that must succeed in that order, the posture the robot
+must end in, and optionally the object it must end within 0.5 m of (``near``: category and colour),
+or, for tasks that cannot be done, the ending the navigation must report (``stop``) and the skills
+that must never run (``never``). Ground truth is the simulator's: the base position against the
+world's object footprints and the posture measured from the body.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from quadrupedgpt.agent_report import AgentReport
+from quadrupedgpt.errors import ConfigError
+from quadrupedgpt.world.build import World
+from quadrupedgpt.world.scenarios import make_world
+from quadrupedgpt.world.spec import ObjectSpec, PatchSpec, RoomSpec, WorldSpec
+
+EXAMPLE = ("squat down, stand up, greet me, then walk through the bed and grass, find the blue clothes, "
+           "and sit next to them")
+SUCCESS_RADIUS_M = 0.5
+
+
+def stairs_wall(seed: int = 0) -> WorldSpec:
+    """``stairs_detour`` with the stair hump across the hall's whole width: "bypassing the stairs"
+    leaves no way to the red ball."""
+    return WorldSpec(
+        "stairs_wall", rooms=(RoomSpec((0.0, 0.0), (10.0, 6.0)),),
+        patches=(PatchSpec("stairs", (5.0, 3.0), size=(2.5, 6.0, 0.3), steps=3),),
+        objects=(ObjectSpec("ball", (9.0, 3.0), colour="red"), ObjectSpec("plant", (9.4, 5.4)),
+                 ObjectSpec("cabinet", (0.6, 5.6), yaw=0.0), ObjectSpec("box", (2.5, 0.5), colour="brown")),
+        markers={"start": (1.0, 3.0, 0.0), "goal": (9.0, 3.0)}, seed=seed)
+
+
+#: worlds of this benchmark only (the shared registry is ``world.scenarios.WORLDS``).
+EXTRA_WORLDS = {"stairs_wall": stairs_wall}
+
+
+def bench_world(name: str, seed: int) -> World:
+    return World(EXTRA_WORLDS[name](seed)) if name in EXTRA_WORLDS else make_world(name, seed)
+
+
+@dataclass(frozen=True)
+class AgentTask:
+    """One benchmark task (see the module docstring)."""
+
+    id: str
+    world: str
+    instruction: str
+    skills: tuple[str, ...]
+    posture: str | None = None
+    near: Mapping[str, str] | None = None
+    stop: str | None = None
+    never: tuple[str, ...] = field(default_factory=tuple)
+
+    @staticmethod
+    def from_dict(d: Mapping[str, Any]) -> AgentTask:
+        known = {"id", "world", "instruction", "skills", "posture", "near", "stop", "never"}
+        if not {"id", "world", "instruction"} <= set(d) or set(d) - known:
+            raise ConfigError(f"agent task needs id, world, instruction (allowed keys {sorted(known)}): {dict(d)}")
+        return AgentTask(str(d["id"]), str(d["world"]), str(d["instruction"]), tuple(d.get("skills", ())),
+                         d.get("posture"), d.get("near"), d.get("stop"), tuple(d.get("never", ())))
+
+
+def example_task() -> AgentTask:
+    return AgentTask("example", "bed_grass_clothes", EXAMPLE,
+                     ("squat_down", "stand_up", "greet", "navigate_to", "sit_down"), "sitting",
+                     {"category": "clothes", "colour": "blue"})
+
+
+def load_tasks(path: str | Path | None = None) -> list[AgentTask]:
+    """The tasks of a JSON-lines file (default: the set shipped with the package)."""
+    if path is None:
+        text = resources.files("quadrupedgpt.bench").joinpath("data/agent_tasks.jsonl").read_text()
+    elif Path(path).is_file():
+        text = Path(path).read_text()
+    else:
+        raise ConfigError(f"no agent task file at {path}")
+    return [AgentTask.from_dict(json.loads(line)) for line in text.splitlines() if line.strip()]
+
+
+def distance_to(world: World, near: Mapping[str, str], xy: np.ndarray) -> float:
+    """Ground truth: metres from ``xy`` to the nearest instance of ``near``'s category (and colour)."""
+    colour = near.get("colour")
+    d = [float(inst.footprint.distance(np.asarray(xy, float)[None])[0]) for inst in world.instances.values()
+         if inst.category == near["category"] and colour in (None, inst.attributes.get("colour"))]
+    if not d:
+        raise ConfigError(f"world {world.name!r} has no {colour or ''} {near['category']}")
+    return min(d)
+
+
+def judge(task: AgentTask, report: AgentReport, world: World, base_xy: np.ndarray,
+          posture: str | None) -> tuple[bool, list[str]]:
+    """Success and the reasons it failed (empty on success)."""
+    problems: list[str] = []
+    done = [s.call.name for s in report.steps if s.role == "plan" and s.result.ok]
+    ran = {s.call.name for s in report.steps}
+    if task.stop is not None:
+        if report.status != "stopped" or task.stop not in report.reason:
+            problems.append(f"expected a stop with '{task.stop}', got {report.status}: {report.reason}")
+        problems += [f"{name} ran but must not" for name in task.never if name in ran]
+        return not problems, problems
+    if not report.ok:
+        problems.append(f"{report.status}: {report.reason}")
+    if done != list(task.skills):
+        problems.append(f"skills done {done}, expected {list(task.skills)}")
+    if task.posture is not None and posture != task.posture:
+        problems.append(f"ended {posture or 'in no posture'}, expected {task.posture}")
+    if task.near is not None:
+        d = distance_to(world, task.near, base_xy)
+        if d > SUCCESS_RADIUS_M:
+            problems.append(f"ended {d:.2f} m from the {task.near.get('colour', '')} {task.near['category']}")
+    return not problems, problems

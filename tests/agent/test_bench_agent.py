@@ -1,0 +1,71 @@
+"""The agent benchmark: the shipped tasks agree with the planner, judging against ground truth, the
+unreachable-target world, and one episode through the CLI."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from quadrupedgpt import cli
+from quadrupedgpt.agent_report import AgentReport, StepOutcome
+from quadrupedgpt.bench.agent_tasks import AgentTask, bench_world, example_task, judge, load_tasks
+from quadrupedgpt.reasoning import make_reasoner, plan_instruction
+from quadrupedgpt.skills.registry import validate_call
+from quadrupedgpt.skills.runner import SkillResult
+
+
+def test_shipped_tasks_are_many_multi_step_and_match_the_plans():
+    tasks = load_tasks()
+    doable = [t for t in tasks if t.stop is None]
+    assert len(doable) >= 10 and all(len(t.skills) >= 2 for t in doable)
+    assert len({t.id for t in tasks}) == len(tasks)
+    r = make_reasoner()
+    for t in doable:
+        assert tuple(c.name for c in plan_instruction(r, t.instruction).skills) == t.skills, t.id
+        if t.near:                               # the target exists in the task's world
+            world = bench_world(t.world, 0)
+            assert any(i.category == t.near["category"] for i in world.instances.values())
+    assert {t.stop for t in tasks if t.stop} == {"no_reachable_goal"}
+
+
+def test_stairs_wall_leaves_no_flat_way_round():
+    world = bench_world("stairs_wall", 0)
+    [stairs] = world.footprints("stairs").values()
+    ys = np.linspace(0.05, 5.95, 60)                 # a line across the hall at the stairs' centre
+    assert stairs.contains(np.stack([np.full_like(ys, 5.0), ys], 1)).all()
+
+
+def _report(names: list[str], ok: bool = True, status: str = "done", reason: str = "") -> AgentReport:
+    steps = [StepOutcome(validate_call(n, {"instruction": "x"} if n == "navigate_to" else None),
+                         SkillResult(ok, "", 0.0, 1.0, {}, n), "plan", 0.1) for n in names]
+    return AgentReport("x", steps=steps, status=status, reason=reason)
+
+
+def test_judge_uses_the_world_footprints_and_the_posture():
+    task = example_task()
+    world = bench_world("bed_grass_clothes", 0)
+    [blue] = [i for i in world.instances.values() if i.category == "clothes" and i.attributes.get("colour") == "blue"]
+    centre = np.asarray(blue.footprint.polygon).mean(axis=0)
+    names = list(task.skills)
+    assert judge(task, _report(names), world, centre - [0.3, 0.0], "sitting") == (True, [])
+    ok, why = judge(task, _report(names), world, centre - [1.5, 0.0], "sitting")
+    assert not ok and "m from the blue clothes" in why[0]
+    ok, why = judge(task, _report(names), world, centre, "standing")
+    assert not ok and why == ["ended standing, expected sitting"]
+    ok, why = judge(task, _report(names[:3], status="stopped", reason="navigate_to failed"), world, centre, "sitting")
+    assert not ok and "stopped" in why[0]
+    stop = AgentTask("n", "bed_grass_clothes", "find the elephant", (), stop="no_reachable_goal", never=("sit_down",))
+    assert judge(stop, _report(["navigate_to"], False, "stopped", "no_reachable_goal: x"), world, centre, None)[0]
+    assert not judge(stop, _report(["navigate_to", "sit_down"], False, "stopped", "no_reachable_goal"), world,
+                     centre, None)[0]
+
+
+def test_bench_agent_cli_writes_the_report(tmp_path, capsys):
+    rc = cli.main(["bench", "agent", "--seeds", "0", "--only", "a01", "--workers", "1", "--out-dir", str(tmp_path)])
+    assert rc == 0
+    rows = json.loads((tmp_path / "agent.json").read_text())
+    assert [(r["id"], r["success"]) for r in rows] == [("a01", True)]
+    assert rows[0]["skills"] == ["sit_down", "lift_up_paw", "stand_up"]
+    md = (tmp_path / "agent.md").read_text()
+    assert "| shipped multi-step tasks (`bench/data/agent_tasks.jsonl`) | 1/1 (100 %) |" in md
