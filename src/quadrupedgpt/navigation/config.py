@@ -1,0 +1,47 @@
+"""Configuration of the closed navigation loop (rates in Hz, times in s, distances in m)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from quadrupedgpt.errors import ConfigError
+from quadrupedgpt.planning.follow import FollowConfig
+from quadrupedgpt.planning.navigator import NavigatorConfig
+
+
+@dataclass(frozen=True)
+class NavConfig:
+    """``camera_hz``: frames rendered and mapped; the navigator replans every ``plan_every`` frames;
+    ``command_hz``: velocity commands (and gait checks) to the controller, which runs at the physics
+    rate. The map is centred on the start and reaches ``map_margin_m`` past the world's farthest
+    corner. ``perceptive``: the controller reads the world's height map (else it walks blind).
+    ``max_recoveries``: stand_up attempts after a fall before the episode fails."""
+
+    camera_hz: float = 5.0
+    plan_every: int = 2
+    command_hz: float = 50.0
+    image_width: int = 160
+    image_height: int = 120
+    timeout_s: float = 60.0
+    success_radius_m: float = 0.5
+    max_recoveries: int = 1
+    perceptive: bool = True
+    accel_mps2: float = 1.0
+    yaw_accel_rps2: float = 4.0
+    blend_s: float = 0.6
+    terrain_lookahead_m: float = 0.25
+    switch_dwell_s: float = 0.25
+    settle_s: float = 0.4
+    follow: FollowConfig = field(default_factory=FollowConfig)
+    # the navigator stops a little inside the success radius so that the ground truth agrees
+    navigator: NavigatorConfig = field(default_factory=lambda: NavigatorConfig(success_radius_m=0.42,
+                                                                               goal_radius_m=0.4))
+    map_margin_m: float = 1.0
+    edge_margin_m: float = 0.25
+
+    def __post_init__(self) -> None:
+        if not 0 < self.camera_hz <= self.command_hz <= 200:
+            raise ConfigError(f"need 0 < camera_hz <= command_hz <= 200 Hz, got {self.camera_hz}, "
+                              f"{self.command_hz}")
+        if self.timeout_s <= 0 or self.plan_every < 1 or self.max_recoveries < 0:
+            raise ConfigError("timeout_s must be > 0, plan_every >= 1 and max_recoveries >= 0")

@@ -1,0 +1,75 @@
+"""navigate_to closed loop on the paper's two fixed scenes: the walking Go2 sees, maps, plans and gets
+there the way the paper describes (ground truth from the worlds' footprints)."""
+
+from __future__ import annotations
+
+import os
+from itertools import pairwise
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import numpy as np
+
+from quadrupedgpt.behavior import BehaviorParams
+from quadrupedgpt.locomotion.presets import expert_params
+from quadrupedgpt.mapping.geometry import Pose2D
+from quadrupedgpt.navigation import NavConfig, scenarios
+from quadrupedgpt.navigation.gaits import LSSGaits
+from quadrupedgpt.navigation.session import navigate, world_sim
+from quadrupedgpt.navigation.skill import register_navigate_to
+from quadrupedgpt.navigation.task import resolve_task
+from quadrupedgpt.planning.navigator import Navigator, NavStatus
+from quadrupedgpt.reasoning import make_reasoner
+from quadrupedgpt.skills.registry import Posture
+from quadrupedgpt.skills.sim_runner import SimSkillRunner
+from quadrupedgpt.world.build import World
+
+CONFIG = NavConfig(timeout_s=40.0)
+
+
+def _dense(xy: np.ndarray) -> np.ndarray:
+    return np.vstack([a + np.outer(np.linspace(0, 1, 20, endpoint=False), b - a) for a, b in pairwise(xy)])
+
+
+def test_reach_the_lawn_by_bypassing_the_stairs_through_the_skill_runner():
+    world = World(scenarios.lawn_behind_stairs())
+    runner = SimSkillRunner(world_sim(world))
+    decided: list[str] = []
+
+    def decide(terrain: str) -> BehaviorParams:            # a fast stand-in for the LSS search
+        decided.append(terrain)
+        return expert_params(terrain)
+
+    register_navigate_to(runner, world, gaits=LSSGaits(decide=decide), config=CONFIG)
+    result = runner.run("navigate_to", {"instruction": "reach the lawn by bypassing the stairs"})
+    assert result.ok, result.reason
+    d = result.data
+    assert d["ending"] == "reached" and d["success"] and d["goal_distance_m"] <= 0.5
+    assert d["falls"] == 0 and d["collisions"] == 0 and d["forbidden_time_s"] == 0.0
+    assert "stairs" not in d["terrain_time_s"]
+    [stairs] = world.footprints("stairs").values()
+    walked = np.array([p[1:] for p in d["trajectory"]])
+    assert stairs.distance(_dense(walked)).min() >= 0.2       # round the stairs, not over them
+    assert walked[:, 1].min() < stairs.polygon[:, 1].min()   # through the southern passage
+    assert decided[0] == "flat" and runner.posture() is Posture.STANDING
+
+
+def test_safely_find_the_table_goes_round_the_gravel_that_the_shortest_path_crosses():
+    world = World(scenarios.table_behind_gravel())
+    runner = SimSkillRunner(world_sim(world))
+    res = navigate(runner, world, "safely find the table", config=CONFIG)
+    s = res.summary()
+    assert s["ending"] == "reached" and res.success, s["reason"]
+    assert s["falls"] == 0 and s["collisions"] == 0 and s["hazard_time_s"] == 0.0
+    [gravel] = world.footprints("gravel").values()
+    walked = np.array([p[1:] for p in res.monitor.track.trajectory])
+    assert gravel.distance(walked).min() >= 0.2
+    # on the map it built, the shortest-path table plans straight over the gravel
+    x, y, yaw = world.spec.markers["start"]
+    nocost = resolve_task(make_reasoner(), "safely find the table", res.task.categories, "nocost")
+    nav = Navigator(res.loop.mapper.map, res.loop.mapper.memory, CONFIG.navigator)
+    nav.set_goal(res.task.goal)
+    fast = nav.step(Pose2D(x, y, yaw), nocost.plan_costs)
+    assert fast.status is NavStatus.TO_GOAL
+    assert gravel.contains(_dense(fast.plan.path_xy)).mean() > 0.2
+    assert fast.plan.length_m < s["path_length_m"] - 0.5
