@@ -123,3 +123,20 @@ def test_monitor_counts_hazard_time_and_collision_onsets():
     mon.sample(in_box.state(), 0.02)
     mon.sample(in_box.state(), 0.02)
     assert mon.track.collisions == 1 and mon.track.hazard_time_s == 0.0
+
+
+def test_edge_margin_grows_raised_terrain_only():
+    from quadrupedgpt.mapping.geometry import MapGeometry, Pose2D
+    from quadrupedgpt.mapping.instance_map import InstanceMap
+    from quadrupedgpt.navigation.edges import EdgeMarginMap
+
+    base = InstanceMap(MapGeometry(60, 0.05, Pose2D(0.0, 0.0, 0.0)), ("stairs", "grass"))
+    base.channel("stairs")[20:30, 20:30] = 1
+    base.channel("grass")[40:45, 40:45] = 2
+    grown = EdgeMarginMap(base, margin_m=0.25)
+    s = grown.labelled("stairs")
+    assert s[20:30, 20:30].all() and s[25, 15] and s[25, 34] and not s[25, 14] and not s[25, 35]
+    assert not s[15, 15]                                        # a disc, not a square: corners stay out
+    assert (grown.labelled("grass") == base.labelled("grass")).all()
+    assert grown.geometry is base.geometry and grown.categories == base.categories
+    assert base.labelled("stairs").sum() == 100                 # the perceived map is unchanged
