@@ -66,7 +66,7 @@ def test_flat_trot_episode_meets_the_metrics():
     assert r.distance_m > 4.0
 
 
-@pytest.mark.parametrize("height", [0.25, 0.30, 0.35])
+@pytest.mark.parametrize("height", [0.20, 0.25, 0.30, 0.35])
 def test_body_height_tracks_the_command(height):
     assert walk(BehaviorParams(body_height_m=height))["z"] == pytest.approx(height, abs=0.02)
 

@@ -33,7 +33,7 @@ class MPCConfig:
     dt_s: float = 0.025
     mu: float = 0.6
     f_min_n: float = 2.0
-    f_max_n: float = 250.0
+    f_max_n: float = 180.0
     # weights on [roll, pitch, yaw, x, y, z, wx, wy, wz, vx, vy, vz]
     q_weights: tuple[float, ...] = (60, 60, 10, 1, 1, 200, 0.5, 0.5, 1.0, 4, 4, 2)
     force_weight: float = 1e-5
