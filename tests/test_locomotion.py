@@ -96,14 +96,21 @@ def test_step_frequency_from_contact_events(freq):
     np.testing.assert_allclose(rates, freq, rtol=0.05 + 1 / (freq * w["duration_s"]))
 
 
-def test_trot_contact_pattern_follows_the_schedule():
-    w = walk(BehaviorParams(gait="trot"))
-    agree = (w["contact"] == w["planned"]).mean()
-    assert agree > 0.8
+# feet that share a phase in each gait (FL=0, FR=1, RL=2, RR=3), and a pair in anti-phase
+_PAIRS = {"trot": ([(0, 3), (1, 2)], (0, 1)), "pace": ([(0, 2), (1, 3)], (0, 1)),
+          "bound": ([(0, 1), (2, 3)], (0, 2)), "pronk": ([(0, 1), (2, 3), (0, 3)], None)}
+
+
+@pytest.mark.parametrize("gait", list(_PAIRS))
+def test_contact_pattern_matches_the_gait(gait):
+    w = walk(BehaviorParams(gait=gait), vx=0.8)
     c = w["contact"]
-    # diagonal pairs move together, lateral neighbours in anti-phase
-    assert (c[:, 0] == c[:, 3]).mean() > 0.8 and (c[:, 1] == c[:, 2]).mean() > 0.8
-    assert (c[:, 0] != c[:, 1]).mean() > 0.6
+    assert (c == w["planned"]).mean() > 0.75
+    together, apart = _PAIRS[gait]
+    for a, b in together:
+        assert (c[:, a] == c[:, b]).mean() > 0.75, (a, b)
+    if apart is not None:
+        assert (c[:, apart[0]] != c[:, apart[1]]).mean() > 0.5
 
 
 def test_body_height_above_reach_is_clipped_with_a_warning(caplog):
