@@ -10,10 +10,11 @@ import argparse
 from pathlib import Path
 
 from quadrupedgpt.agent import Agent
-from quadrupedgpt.agent_navigation import GAITS, attach_navigation, save_final_maps
+from quadrupedgpt.agent_navigation import GAITS, NavigationOptions, attach_navigation, save_final_maps
 from quadrupedgpt.agent_report import AgentReport
 from quadrupedgpt.agent_session import SessionConfig, SimSession
 from quadrupedgpt.agent_trace import Trace
+from quadrupedgpt.perception.segmenter import SEGMENTERS
 from quadrupedgpt.reasoning.base import make_reasoner
 from quadrupedgpt.reasoning.cli_args import add_reasoner_arguments, config_from_args
 from quadrupedgpt.world.scenarios import WORLDS
@@ -35,6 +36,11 @@ def add_session_arguments(p: argparse.ArgumentParser, default_out: str) -> None:
     p.add_argument("--gaits", default="presets", choices=GAITS,
                    help="behaviour parameters per terrain while walking: the expert presets (default) or "
                         "LSS (one search per terrain kind met, minutes each, cached in DIR/lss-cache)")
+    p.add_argument("--lss-executor", default="local", choices=["local", "ray"],
+                   help="where LSS simulates its candidates (ray: a Ray cluster, see --ray-address)")
+    p.add_argument("--ray-address", default=None, metavar="ADDR", help="Ray cluster, e.g. auto or ray://head:10001")
+    p.add_argument("--segmenter", default="oracle", choices=sorted(SEGMENTERS),
+                   help="open-vocabulary masks: the simulation oracle or CLIPSeg (local weights)")
     add_reasoner_arguments(p)
 
 
@@ -60,8 +66,9 @@ def open_session(args: argparse.Namespace) -> tuple[SimSession, Agent, Trace, Pa
                                        speech_dir=out / "speech"))
     agent = Agent(reasoner, session.runner, trace)
     agent.preflight()
-    session.navigation = attach_navigation(session.runner, session.world, agent.reasoner, gaits=args.gaits,
-                                           lss_cache_dir=str(out / "lss-cache"))
+    options = NavigationOptions(gaits=args.gaits, segmenter=args.segmenter, lss_executor=args.lss_executor,
+                                ray_address=args.ray_address, lss_cache_dir=str(out / "lss-cache"))
+    session.navigation = attach_navigation(session.runner, session.world, agent.reasoner, options)
     return session, agent, trace, out
 
 

@@ -39,26 +39,63 @@ class NavigationHandle:
         return self.results[-1] if self.results else None
 
 
-def attach_navigation(runner: SimSkillRunner, world: World, reasoner: Reasoner, gaits: str = "presets",
-                      segmenter: Any = None, lss_cache_dir: str | None = None) -> NavigationHandle | None:
-    """Register navigate_to on ``runner`` (the runner's sim must hold ``world``). ``gaits``: ``presets``
-    (the expert presets per terrain, instant) or ``lss`` (one LSS search per terrain kind met, cached in
-    ``lss_cache_dir``). ``segmenter``: default the simulation oracle. None (and a warning) when the
+@dataclass(frozen=True)
+class NavigationOptions:
+    """How navigate_to perceives and walks. ``gaits``: ``presets`` (the expert presets per terrain,
+    instant) or ``lss`` (one LSS search per terrain kind met, on ``lss_executor`` — ``local`` processes
+    or ``ray``, a cluster at ``ray_address`` — cached in ``lss_cache_dir``). ``segmenter``: a name in
+    ``perception.segmenter.SEGMENTERS`` (``oracle`` in simulation, ``clipseg`` for real images)."""
+
+    gaits: str = "presets"
+    segmenter: str = "oracle"
+    lss_executor: str = "local"
+    ray_address: str | None = None
+    lss_workers: int = 0
+    lss_cache_dir: str | None = None
+    nav_config: Any = None            # a navigation.NavConfig (timeouts, rates); None: its defaults
+
+    def __post_init__(self) -> None:
+        if self.gaits not in GAITS:
+            raise ConfigError(f"unknown gait source {self.gaits!r}; allowed: {', '.join(GAITS)}")
+
+
+def _gait_source(options: NavigationOptions, reasoner: Reasoner) -> Any:
+    from quadrupedgpt.navigation import LSSGaits, PresetGaits
+
+    if options.gaits == "presets":
+        return PresetGaits()
+    from quadrupedgpt.adaptation import DecisionCache, ExecutorConfig, make_executor, run_lss
+
+    executor = make_executor(ExecutorConfig(options.lss_executor, workers=options.lss_workers,
+                                            ray_address=options.ray_address))
+    cache = DecisionCache(options.lss_cache_dir) if options.lss_cache_dir else None
+
+    def decide(terrain: str) -> Any:
+        log.info("LSS for %s on the %s executor", terrain, options.lss_executor)
+        return run_lss(terrain, reasoner, executor, cache=cache).params
+    return LSSGaits(decide=decide)
+
+
+def attach_navigation(runner: SimSkillRunner, world: World, reasoner: Reasoner,
+                      options: NavigationOptions = NavigationOptions()) -> NavigationHandle | None:
+    """Register navigate_to on ``runner`` (the runner's sim must hold ``world``); every reasoner
+    question it asks (goal, costs, LSS ranges) goes to ``reasoner``. None (and a warning) when the
     navigation layer is not installed."""
-    if gaits not in GAITS:
-        raise ConfigError(f"unknown gait source {gaits!r}; allowed: {', '.join(GAITS)}")
     if importlib.util.find_spec("quadrupedgpt.navigation") is None:
         log.warning("the navigation layer (quadrupedgpt.navigation) is not installed: no navigate_to; "
                     "plans that walk stop there")
         return None
-    from quadrupedgpt.navigation import HeightMap, LSSGaits, NavConfig, PresetGaits, navigate
+    from quadrupedgpt.navigation import HeightMap, NavConfig, navigate
+    from quadrupedgpt.perception.segmenter import make_segmenter
 
-    source = PresetGaits() if gaits == "presets" else LSSGaits(cache_dir=lss_cache_dir)
+    segmenter = make_segmenter(options.segmenter)
+    source = _gait_source(options, reasoner)
     heights = HeightMap.from_world(world)
     handle = NavigationHandle(world)
+    nav_config = options.nav_config if options.nav_config is not None else NavConfig()
 
     def navigate_to(run: SimSkillRunner, call: SkillCall) -> Outcome:
-        result = navigate(run, world, str(call.args["instruction"]), reasoner, segmenter, source, NavConfig(),
+        result = navigate(run, world, str(call.args["instruction"]), reasoner, segmenter, source, nav_config,
                           "costmap", heights)
         handle.results.append(result)
         o = result.outcome

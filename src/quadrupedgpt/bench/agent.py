@@ -24,7 +24,7 @@ def run_task(task: AgentTask, seed: int, gaits: str = "presets", trace_dir: str 
 
     os.environ.setdefault("MUJOCO_GL", "egl")
     from quadrupedgpt.agent import Agent
-    from quadrupedgpt.agent_navigation import attach_navigation
+    from quadrupedgpt.agent_navigation import NavigationOptions, attach_navigation
     from quadrupedgpt.agent_session import SessionConfig, SimSession
     from quadrupedgpt.agent_trace import Trace
     from quadrupedgpt.reasoning import make_reasoner
@@ -33,7 +33,7 @@ def run_task(task: AgentTask, seed: int, gaits: str = "presets", trace_dir: str 
     session = SimSession(SessionConfig(world=task.world, seed=seed), world=world)
     trace = Trace(Path(trace_dir) / f"{task.id}_seed{seed}.jsonl" if trace_dir else None)
     agent = Agent(make_reasoner(), session.runner, trace)
-    attach_navigation(session.runner, world, agent.reasoner, gaits=gaits)
+    attach_navigation(session.runner, world, agent.reasoner, NavigationOptions(gaits=gaits))
     t0 = time.perf_counter()
     report = agent.execute(task.instruction)
     wall = time.perf_counter() - t0
