@@ -8,6 +8,7 @@ simulated seconds per wall second (the real-time factor) of both and their ratio
 from __future__ import annotations
 
 import argparse
+import os
 import time
 from pathlib import Path
 
@@ -47,10 +48,24 @@ def measure(seconds: float) -> dict[str, float]:
     return {"sim_seconds": sim_s, "raw_rtf": sim_s / raw, "full_rtf": sim_s / full, "ratio": raw / full}
 
 
+def _pin_to_one_core() -> str:
+    """Pin this process (and its BLAS threads) to one core, as the target is stated for one core."""
+    if hasattr(os, "sched_setaffinity"):
+        core = min(os.sched_getaffinity(0))
+        os.sched_setaffinity(0, {core})
+        return f"pinned to core {core}"
+    return "not pinned (no sched_setaffinity here)"
+
+
 def run(args: argparse.Namespace) -> int:
+    pinned = _pin_to_one_core()
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     r = measure(args.seconds)
     text = (f"# Speed: simulation + controller\n\nCommand: `quadrupedgpt bench speed --seconds {args.seconds:g}`\n\n"
-            f"One core, trot at 1 m/s on flat ground, physics at 200 Hz, MPC at 50 Hz.\n\n"
+            f"One core ({pinned}; 1-minute load average {load:.1f} on {os.cpu_count()} CPUs at the start), "
+            f"trot at 1 m/s on flat ground, physics at 200 Hz, MPC at 50 Hz. Both loops run in the same "
+            f"process one after the other, so their ratio is robust to a busy machine; the real-time factors "
+            f"are not.\n\n"
             f"| loop | real-time factor |\n|---|---|\n"
             f"| raw mj_step | {r['raw_rtf']:.1f}x |\n| state + MPC controller + mj_step | {r['full_rtf']:.1f}x |\n\n"
             f"Full loop / raw physics speed: {r['ratio']:.3f}\n")
