@@ -10,7 +10,9 @@
 3. A failed skill: after a fall the robot is recovered; a navigation that found no target after
    exploring, or found it unreachable, stops with that report (asking again cannot help); any other
    failure is re-planned at most ``max_replans`` times: the failed and remaining skills are told back
-   to the reasoner as words and decomposed once more. Otherwise the run stops with the reason.
+   to the reasoner as words and decomposed once more. Otherwise the run stops with the reason. A skill
+   that is not available, or that raised an unexpected exception (a bug; logged with its traceback),
+   stops the run at once.
 
 The robot, simulated or real, is behind the runner; the reasoner is wrapped in a
 :class:`~quadrupedgpt.agent_trace.RecordingReasoner` so that every call lands in the trace.
@@ -18,6 +20,7 @@ The robot, simulated or real, is behind the runner; the reasoner is wrapped in a
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass, field
 
@@ -28,6 +31,8 @@ from quadrupedgpt.reasoning.base import Reasoner
 from quadrupedgpt.reasoning.planner import plan_instruction
 from quadrupedgpt.skills.registry import SKILLS, Posture, SkillCall, validate_call
 from quadrupedgpt.skills.runner import SkillResult, SkillRunner
+
+log = logging.getLogger(__name__)
 
 #: navigate_to endings that another attempt cannot change (everything reachable was explored and the
 #: goal is not there, or it is walled in by cost-1 cells); the navigation layer reports ``ending``.
@@ -127,6 +132,11 @@ class Agent:
         except SkillError as exc:
             result = SkillResult(False, str(exc), float("nan"), float("nan"), {"error": "SkillError"},
                                  call.name, dict(call.args))
+        except Exception as exc:  # a bug inside a skill: the plan ends with a record, not a traceback
+            log.exception("skill %s crashed", call.name)
+            result = SkillResult(False, f"crashed ({type(exc).__name__}: {exc}); this is a bug, see the log",
+                                 float("nan"), float("nan"), {"error": "crash", "exception": repr(exc)},
+                                 call.name, dict(call.args))
         wall1 = time.time()
         self.trace.event("skill", name=call.name, args=call.args, role=role, ok=result.ok, reason=result.reason,
                          start_s=result.start_s, end_s=result.end_s, wall_start=wall0, wall_end=wall1,
@@ -168,7 +178,8 @@ class Agent:
         if final_navigation_failure(result):
             run.report.reason = why
             return False
-        if result.data.get("error") == "SkillError" and "not available" in result.reason:
+        if result.data.get("error") == "crash" or (result.data.get("error") == "SkillError"
+                                                    and "not available" in result.reason):
             run.report.reason = why
             return False
         if run.replans >= self.config.max_replans:

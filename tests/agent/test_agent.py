@@ -157,3 +157,17 @@ def test_endpoint_down_is_a_clear_error_before_the_robot_moves(runner):
     assert runner.sim.time_s == 0.0 and np.array_equal(runner.sim.data.qpos, q0)
     [call] = agent.trace.of_kind("reasoner_call")
     assert "cannot reach" in call["error"]
+
+
+def test_a_skill_that_crashes_stops_the_plan_with_a_record(runner):
+    def broken(r: SimSkillRunner, call):
+        r.hold(0.2)
+        raise KeyError(19)
+
+    runner.register("shake_body", broken)
+    agent = Agent(make_reasoner(), runner)
+    report = agent.execute("shake your body, then sit down")
+    assert report.status == "stopped" and "crashed (KeyError: 19)" in report.reason and report.replans == 0
+    assert [s.call.name for s in report.steps] == ["shake_body"]
+    [skill] = agent.trace.of_kind("skill")
+    assert skill["data"]["error"] == "crash" and agent.trace.events[-1]["status"] == "stopped"

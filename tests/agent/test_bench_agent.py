@@ -29,11 +29,15 @@ def test_shipped_tasks_are_many_multi_step_and_match_the_plans():
     assert {t.stop for t in tasks if t.stop} == {"no_reachable_goal"}
 
 
-def test_stairs_wall_leaves_no_flat_way_round():
+def test_the_unreachable_worlds_leave_no_way_round():
     world = bench_world("stairs_wall", 0)
     [stairs] = world.footprints("stairs").values()
     ys = np.linspace(0.05, 5.95, 60)                 # a line across the hall at the stairs' centre
     assert stairs.contains(np.stack([np.full_like(ys, 5.0), ys], 1)).all()
+    world = bench_world("clothes_on_grass", 0)
+    [grass], [clothes] = world.footprints("grass").values(), world.footprints("clothes").values()
+    ring = np.asarray(clothes.polygon)               # every corner of the clothes lies on the lawn, 1 m in
+    assert grass.contains(ring).all() and (grass.distance(ring + [1.0, 0.0]) == 0).all()
 
 
 def _report(names: list[str], ok: bool = True, status: str = "done", reason: str = "") -> AgentReport:

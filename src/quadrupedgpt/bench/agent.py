@@ -35,7 +35,11 @@ def run_task(task: AgentTask, seed: int, gaits: str = "presets", trace_dir: str 
     agent = Agent(make_reasoner(), session.runner, trace)
     attach_navigation(session.runner, world, agent.reasoner, NavigationOptions(gaits=gaits))
     t0 = time.perf_counter()
-    report = agent.execute(task.instruction)
+    try:
+        report = agent.execute(task.instruction)
+    except Exception as exc:  # noqa: BLE001 -- a bug in one episode fails that episode, not the benchmark
+        trace.close()
+        return _crashed(task, seed, exc, session.sim.time_s, time.perf_counter() - t0)
     wall = time.perf_counter() - t0
     trace.close()
     posture = session.runner.posture()
@@ -49,6 +53,16 @@ def run_task(task: AgentTask, seed: int, gaits: str = "presets", trace_dir: str 
             "robot_time_s": round(session.sim.time_s, 1), "wall_s": round(wall, 1),
             "goal_distance_m": _finite(nav[-1].get("goal_distance_m")) if nav else None,
             "falls": sum(int(d.get("falls", 0)) for d in nav)}
+
+
+def _crashed(task: AgentTask, seed: int, exc: Exception, robot_s: float, wall_s: float) -> dict[str, Any]:
+    import traceback
+
+    where = traceback.extract_tb(exc.__traceback__)[-1]
+    why = f"crashed: {type(exc).__name__}: {exc} (at {Path(where.filename).name}:{where.lineno})"
+    return {"id": task.id, "world": task.world, "seed": seed, "instruction": task.instruction, "success": False,
+            "problems": [why], "status": "crashed", "reason": why, "skills": [], "replans": 0, "recoveries": 0,
+            "robot_time_s": round(robot_s, 1), "wall_s": round(wall_s, 1), "goal_distance_m": None, "falls": 0}
 
 
 def _finite(x: Any) -> float | None:

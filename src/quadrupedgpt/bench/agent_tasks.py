@@ -40,8 +40,19 @@ def stairs_wall(seed: int = 0) -> WorldSpec:
         markers={"start": (1.0, 3.0, 0.0), "goal": (9.0, 3.0)}, seed=seed)
 
 
+def clothes_on_grass(seed: int = 0) -> WorldSpec:
+    """An 8 m x 6 m room whose middle is a 3 m x 3 m lawn with the blue clothes at its centre: in sight
+    from the start, but "without stepping on the grass" leaves no way to them."""
+    return WorldSpec(
+        "clothes_on_grass", rooms=(RoomSpec((0.0, 0.0), (8.0, 6.0)),),
+        patches=(PatchSpec("grass", (5.0, 3.0), size=(3.0, 3.0, 0.02)),),
+        objects=(ObjectSpec("clothes", (5.0, 3.0), colour="blue"), ObjectSpec("plant", (7.5, 0.5)),
+                 ObjectSpec("cabinet", (0.5, 0.3))),
+        markers={"start": (1.0, 3.0, 0.0), "goal": (5.0, 3.0)}, seed=seed)
+
+
 #: worlds of this benchmark only (the shared registry is ``world.scenarios.WORLDS``).
-EXTRA_WORLDS = {"stairs_wall": stairs_wall}
+EXTRA_WORLDS = {"stairs_wall": stairs_wall, "clothes_on_grass": clothes_on_grass}
 
 
 def bench_world(name: str, seed: int) -> World:
