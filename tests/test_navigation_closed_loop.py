@@ -13,7 +13,7 @@ import numpy as np
 from quadrupedgpt.behavior import BehaviorParams
 from quadrupedgpt.locomotion.presets import expert_params
 from quadrupedgpt.mapping.geometry import Pose2D
-from quadrupedgpt.navigation import NavConfig, scenarios
+from quadrupedgpt.navigation import Ending, NavConfig, PresetGaits, scenarios
 from quadrupedgpt.navigation.gaits import LSSGaits
 from quadrupedgpt.navigation.session import navigate, world_sim
 from quadrupedgpt.navigation.skill import register_navigate_to
@@ -23,6 +23,7 @@ from quadrupedgpt.reasoning import make_reasoner
 from quadrupedgpt.skills.registry import Posture
 from quadrupedgpt.skills.sim_runner import SimSkillRunner
 from quadrupedgpt.world.build import World
+from quadrupedgpt.world.spec import ObjectSpec, PatchSpec, RoomSpec, WorldSpec
 
 CONFIG = NavConfig(timeout_s=40.0)
 
@@ -73,3 +74,16 @@ def test_safely_find_the_table_goes_round_the_gravel_that_the_shortest_path_cros
     assert fast.status is NavStatus.TO_GOAL
     assert gravel.contains(_dense(fast.plan.path_xy)).mean() > 0.2
     assert fast.plan.length_m < s["path_length_m"] - 0.5
+
+
+def test_a_goal_walled_in_by_a_forbidden_patch_ends_as_no_reachable_goal_after_exploring():
+    spec = WorldSpec("ball_on_gravel", rooms=(RoomSpec((0.0, 0.0), (4.5, 3.0)),),
+                     patches=(PatchSpec("gravel", (3.2, 1.5), size=(1.8, 2.0, 0.03)),),
+                     objects=(ObjectSpec("ball", (3.2, 1.5), colour="red"),), markers={"start": (0.8, 1.5, 0.0)})
+    world = World(spec)
+    runner = SimSkillRunner(world_sim(world))
+    res = navigate(runner, world, "reach the red ball avoiding the gravel", gaits=PresetGaits(), config=CONFIG)
+    assert res.outcome.ending is Ending.NO_REACHABLE_GOAL and not res.success
+    assert "nothing reachable left to explore" in res.outcome.reason
+    assert res.monitor.track.forbidden_time_s == 0.0 and res.monitor.track.falls == 0
+    assert res.outcome.sim_time_s < CONFIG.timeout_s
