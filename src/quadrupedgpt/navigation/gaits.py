@@ -19,7 +19,7 @@ from __future__ import annotations
 import logging
 from collections.abc import Callable
 from dataclasses import dataclass, fields
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -61,23 +61,24 @@ class PresetGaits:
 class LSSGaits:
     """LSS decisions, one search per terrain, memoised (and on disk with ``cache_dir``).
 
-    ``decide(terrain) -> BehaviorParams`` replaces the search (tests inject a fast one)."""
+    ``decide(terrain) -> BehaviorParams`` replaces the search (tests inject a fast one); otherwise
+    ``reasoner`` (default: offline) locates the ranges and a local executor with ``workers`` simulates."""
 
     def __init__(self, decide: Callable[[str], BehaviorParams] | None = None, cache_dir: str | None = None,
-                 workers: int = 1) -> None:
-        self._decide = decide if decide is not None else self._lss(cache_dir, workers)
+                 workers: int = 1, reasoner: Any = None) -> None:
+        self._decide = decide if decide is not None else self._lss(cache_dir, workers, reasoner)
         self.decisions: dict[str, BehaviorParams] = {}
 
     @staticmethod
-    def _lss(cache_dir: str | None, workers: int) -> Callable[[str], BehaviorParams]:
+    def _lss(cache_dir: str | None, workers: int, reasoner: Any) -> Callable[[str], BehaviorParams]:
         def run(terrain: str) -> BehaviorParams:
             from quadrupedgpt.adaptation import DecisionCache, ExecutorConfig, make_executor, run_lss
             from quadrupedgpt.reasoning import make_reasoner
 
             cache = DecisionCache(cache_dir) if cache_dir else None
             log.info("LSS for %s (not decided yet): searching", terrain)
-            return run_lss(terrain, make_reasoner(), make_executor(ExecutorConfig("local", workers=workers)),
-                           cache=cache).params
+            who = reasoner if reasoner is not None else make_reasoner()
+            return run_lss(terrain, who, make_executor(ExecutorConfig("local", workers=workers)), cache=cache).params
         return run
 
     def params_for(self, terrain: str) -> BehaviorParams:

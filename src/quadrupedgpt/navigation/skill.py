@@ -34,7 +34,7 @@ def register_navigate_to(runner: SimSkillRunner, world: World, reasoner: Reasone
                          cache_dir: str | None = None) -> None:
     """Register ``navigate_to(instruction)`` on ``runner`` for ``world`` (see the module docstring)."""
     reasoner = reasoner if reasoner is not None else make_reasoner()
-    gait_source = gaits if gaits is not None else LSSGaits(cache_dir=cache_dir)
+    gait_source = gaits if gaits is not None else LSSGaits(cache_dir=cache_dir, reasoner=reasoner)
     heights = HeightMap.from_world(world)
 
     def navigate_to(run: SimSkillRunner, call: SkillCall) -> Outcome:
