@@ -87,3 +87,30 @@ def test_a_goal_walled_in_by_a_forbidden_patch_ends_as_no_reachable_goal_after_e
     assert "nothing reachable left to explore" in res.outcome.reason
     assert res.monitor.track.forbidden_time_s == 0.0 and res.monitor.track.falls == 0
     assert res.outcome.sim_time_s < CONFIG.timeout_s
+
+
+def test_walking_through_gravel_switches_gait_on_it_and_back_without_a_fall():
+    spec = WorldSpec("gravel_strip", rooms=(RoomSpec((0.0, 0.0), (5.0, 3.0)),),
+                     patches=(PatchSpec("gravel", (2.6, 1.5), size=(1.2, 2.9, 0.03)),),
+                     objects=(ObjectSpec("ball", (4.4, 1.5), colour="blue"),), markers={"start": (0.8, 1.5, 0.0)})
+    world = World(spec)
+    runner = SimSkillRunner(world_sim(world))
+    res = navigate(runner, world, "reach the blue ball through the gravel", gaits=PresetGaits(), config=CONFIG)
+    assert res.outcome.ending is Ending.REACHED and res.success, res.outcome.reason
+    terrains = [t for _, t in res.outcome.gait_switches]
+    assert terrains[:3] == ["flat", "uneven_ground", "flat"]
+    assert res.monitor.track.terrain_time_s.get("gravel", 0.0) > 1.0 and res.monitor.track.falls == 0
+    assert res.loop.blender.current == expert_params("flat")        # the blend back has finished
+
+
+def test_a_fall_gets_one_stand_up_attempt_then_ends_as_fell():
+    world = World(scenarios.table_behind_gravel())
+    sim = world_sim(world)
+    a = 1.3                                                          # lying on its side
+    sim.data.qpos[3:7] = [np.cos(a / 2), np.sin(a / 2), 0.0, 0.0]
+    sim.data.qpos[2] = 0.2
+    runner = SimSkillRunner(sim)
+    res = navigate(runner, world, "find the table", gaits=PresetGaits(), config=CONFIG)
+    assert res.outcome.ending is Ending.FELL and res.outcome.recoveries == 1
+    assert "stand_up" in res.outcome.reason and res.monitor.track.falls == 1
+    assert res.outcome.sim_time_s < 1.0
