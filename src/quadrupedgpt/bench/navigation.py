@@ -17,6 +17,7 @@ from pathlib import Path
 
 from quadrupedgpt.bench.navigation_episode import run_seed
 from quadrupedgpt.bench.navigation_report import aggregate, pictures, write_markdown
+from quadrupedgpt.errors import ConfigError
 from quadrupedgpt.navigation.config import NavConfig
 from quadrupedgpt.navigation.task import STRATEGIES
 
@@ -28,6 +29,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--workers", type=int, default=1, help="episodes in parallel (processes)")
     p.add_argument("--timeout-s", type=float, default=60.0)
     p.add_argument("--blind", action="store_true", help="the controller walks blind (no height map)")
+    p.add_argument("--gaits", choices=("presets", "lss"), default="presets",
+                   help="behaviour per terrain: the expert presets, or LSS decisions (a search per terrain "
+                        "and worker process unless --lss-cache-dir holds them)")
+    p.add_argument("--lss-cache-dir", default=None, help="LSS decision cache folder (with --gaits lss)")
     p.add_argument("--no-media", action="store_true", help="skip the video and the map pictures")
     p.add_argument("--json", type=Path, default=None, help="write every episode here (default: next to the .md)")
     p.add_argument("--out-dir", type=Path, default=Path("benchmarks"))
@@ -39,6 +44,8 @@ def run(args: argparse.Namespace) -> int:
     os.environ.setdefault("MUJOCO_GL", "egl")
     if args.report_only:
         return _report_only(args)
+    if args.worlds < 1 or args.workers < 1:
+        raise ConfigError(f"--worlds and --workers must be >= 1, got {args.worlds} and {args.workers}")
     strategies = STRATEGIES if args.strategy == "both" else (args.strategy,)
     config = NavConfig(timeout_s=args.timeout_s, perceptive=not args.blind)
     jobs = [(seed, s) for s in strategies for seed in range(args.seed0, args.seed0 + args.worlds)]
@@ -52,14 +59,14 @@ def run(args: argparse.Namespace) -> int:
 
     if args.workers > 1:
         with ProcessPoolExecutor(args.workers) as ex:
-            futures = [ex.submit(run_seed, seed, s, config) for seed, s in jobs]
+            futures = [ex.submit(run_seed, seed, s, config, args.gaits, args.lss_cache_dir) for seed, s in jobs]
             for f in as_completed(futures):
                 done(f.result())
         order = {j: i for i, j in enumerate(jobs)}
         results.sort(key=lambda r: order[(r["seed"], r["strategy"])])
     else:
         for seed, s in jobs:
-            done(run_seed(seed, s, config))
+            done(run_seed(seed, s, config, args.gaits, args.lss_cache_dir))
     summary = aggregate(results)
     args.out_dir.mkdir(parents=True, exist_ok=True)
     path_json = args.json or args.out_dir / "navigation.json"

@@ -45,10 +45,14 @@ def run_world(world: World, instruction: str, strategy: str = "costmap", config:
     return result, s
 
 
-def run_seed(seed: int, strategy: str, config: NavConfig = NavConfig()) -> dict[str, Any]:
-    """Benchmark episode ``seed`` under ``strategy`` (process-pool friendly)."""
+def run_seed(seed: int, strategy: str, config: NavConfig = NavConfig(), gaits: str = "presets",
+             lss_cache_dir: str | None = None) -> dict[str, Any]:
+    """Benchmark episode ``seed`` under ``strategy`` (process-pool friendly). ``gaits``: "presets" or
+    "lss" (LSS decisions, cached in ``lss_cache_dir`` when given)."""
+    from quadrupedgpt.navigation.gaits import LSSGaits, PresetGaits
     from quadrupedgpt.navigation.scenarios import benchmark_episode
 
     ep = benchmark_episode(seed)
-    _, s = run_world(World(ep.spec), ep.instruction, strategy, config)
+    source = LSSGaits(cache_dir=lss_cache_dir) if gaits == "lss" else PresetGaits()
+    _, s = run_world(World(ep.spec), ep.instruction, strategy, config, gaits=source)
     return {"seed": seed, "kind": ep.kind, "hazard_patch": ep.spec.patches[0].kind, **s}

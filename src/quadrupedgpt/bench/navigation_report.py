@@ -80,7 +80,7 @@ def write_markdown(path: Path, summary: dict[str, dict[str, Any]], results: Sequ
     lines = ["# Navigation benchmark: navigate_to in closed loop", "",
              (f"Command: `quadrupedgpt bench navigation --worlds {args.get('worlds')} --workers "
               f"{args.get('workers')}`{' --blind' if args.get('blind') else ''}. Oracle segmenter, offline "
-              f"reasoner, expert gait presets per terrain, head camera 160x120 at 5 Hz, commands at 50 Hz, "
+              f"reasoner, {'LSS decisions' if args.get('gaits') == 'lss' else 'expert gait presets'} per terrain, head camera 160x120 at 5 Hz, commands at 50 Hz, "
               f"MPC at 200 Hz physics; timeout {args.get('timeout_s')} s. Machine: {platform.machine()}, "
               f"{args.get('workers')} worker process(es) on a shared machine. Real-time factor: simulated "
               "time over wall time, everything included (rendering, mapping, planning, control, physics); "
