@@ -140,3 +140,11 @@ def test_edge_margin_grows_raised_terrain_only():
     assert (grown.labelled("grass") == base.labelled("grass")).all()
     assert grown.geometry is base.geometry and grown.categories == base.categories
     assert base.labelled("stairs").sum() == 100                 # the perceived map is unchanged
+
+
+def test_navigate_refuses_a_sim_without_the_world():
+    from quadrupedgpt.navigation.session import navigate
+    from quadrupedgpt.skills.sim_runner import SimSkillRunner, standing_sim
+
+    with pytest.raises(NavigationError, match="does not hold world"):
+        navigate(SimSkillRunner(standing_sim()), World(scenarios.table_behind_gravel()), "find the table")

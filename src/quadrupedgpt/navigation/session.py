@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from quadrupedgpt.navigation.config import NavConfig
+from quadrupedgpt.navigation.errors import NavigationError
 from quadrupedgpt.navigation.gaits import GaitSource, PresetGaits
 from quadrupedgpt.navigation.heightmap import HeightMap
 from quadrupedgpt.navigation.loop import NavigationLoop, NavOutcome
@@ -86,6 +87,9 @@ def navigate(runner: SimSkillRunner, world: World, instruction: str, reasoner: R
     heights = heights if heights is not None else HeightMap.from_world(world)
     task = resolve_task(reasoner, instruction, perceivable_categories(world), strategy)
     labels = world.label_table(runner.sim.model)
+    if not labels.geom_uid.any():
+        raise NavigationError(f"the runner's sim does not hold world {world.name!r}: build it with "
+                              "world_sim(world) or build_model(add_scene=world.add_to_spec)")
     monitor = Monitor(runner.sim, labels, heights, task.hazard_costs)
     with Camera(runner.sim.model, labels, width=config.image_width, height=config.image_height,
                 camera="head_rgbd") as cam:
