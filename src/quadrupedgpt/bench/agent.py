@@ -23,6 +23,8 @@ def run_task(task: AgentTask, seed: int, gaits: str = "presets", trace_dir: str 
     import os
 
     os.environ.setdefault("MUJOCO_GL", "egl")
+    import tempfile
+
     from quadrupedgpt.agent import Agent
     from quadrupedgpt.agent_navigation import NavigationOptions, attach_navigation
     from quadrupedgpt.agent_session import SessionConfig, SimSession
@@ -30,7 +32,8 @@ def run_task(task: AgentTask, seed: int, gaits: str = "presets", trace_dir: str 
     from quadrupedgpt.reasoning import make_reasoner
 
     world = bench_world(task.world, seed)
-    session = SimSession(SessionConfig(world=task.world, seed=seed), world=world)
+    speech = Path(tempfile.mkdtemp(prefix="qgpt-speech-"))   # as `run`: espeak-ng where installed
+    session = SimSession(SessionConfig(world=task.world, seed=seed, speech_dir=speech), world=world)
     trace = Trace(Path(trace_dir) / f"{task.id}_seed{seed}.jsonl" if trace_dir else None)
     agent = Agent(make_reasoner(), session.runner, trace)
     attach_navigation(session.runner, world, agent.reasoner, NavigationOptions(gaits=gaits))
