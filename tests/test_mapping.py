@@ -209,3 +209,18 @@ def test_points_on_the_robot_itself_are_not_obstacles():
     m.update(frame, masks, robot_pose=Pose2D(0, 0, 0))
     assert not m.map.obstacles()[195:205, 200:206].any() and not m.memory.find("leg")   # ... but dropped
     assert m.map.obstacles()[197:203, 220:224].any()
+
+
+def test_a_fill_that_joins_another_touched_instance_skips_it():
+    # regression: filling instance a to its hull swallowed instance b, which was filled next (KeyError)
+    m = Mapper.at_start(Pose2D(0, 0, 0))
+    M = 400
+    ring = [(r, c) for r in range(100, 110) for c in range(100, 110) if r in (100, 109) or c in (100, 109)]
+    ring = [rc for rc in ring if rc[1] != 109]            # a "C": open on one side
+    a = m.memory.add("box", np.array([r * M + c for r, c in ring]))
+    b = m.memory.add("box", np.array([105 * M + 105, 105 * M + 106, 104 * M + 105]))  # inside a's hull
+    assert a.id != b.id and len(m.memory) == 2
+    m.map.obstacle_voxels[100:110, 100:110] = 5          # both look solid
+    m._fill([a.id, b.id])
+    assert len(m.memory) == 1 and b.id not in m.memory.instances
+    assert (m.map.channel("box")[105, 105]) == a.id

@@ -141,13 +141,19 @@ class Mapper:
             for cells, pix in self._groups(flat[sel], pixels[sel]):
                 view = self._view(frame, pix, W)
                 touched.append(self.memory.add(det.category, cells, view, det.attributes).id)
+        self._fill(touched)
         alive = [i for i in dict.fromkeys(touched) if i in self.memory.instances]
-        for i in alive:
-            cells = self.memory.instances[i].cells
-            if should_fill(cells, self.map.obstacle_voxels, g.cell_size_m, cfg.fill):
-                self.memory.grow(i, hull_cells(cells, g.size_cells))
         new = tuple(i for i in alive if i not in before)
         return MapUpdate(n_points, len(vox), cell, tuple(alive), new)
+
+    def _fill(self, touched: list[int]) -> None:
+        """Fill each touched, compact and solid instance to its convex hull. A fill may join another
+        touched instance into this one; that one is then gone and skipped."""
+        g, cfg = self.map.geometry, self.config
+        for i in dict.fromkeys(touched):
+            inst = self.memory.instances.get(i)
+            if inst is not None and should_fill(inst.cells, self.map.obstacle_voxels, g.cell_size_m, cfg.fill):
+                self.memory.grow(i, hull_cells(inst.cells, g.size_cells))
 
     def _mark_robot_disk(self, cell: tuple[int, int]) -> None:
         g = self.map.geometry
