@@ -113,10 +113,13 @@ def test_contact_pattern_matches_the_gait(gait):
         assert (c[:, apart[0]] != c[:, apart[1]]).mean() > 0.5
 
 
-def test_body_height_above_reach_is_clipped_with_a_warning(caplog):
+def test_body_height_above_reach_is_clipped_with_a_warning(caplog, monkeypatch):
+    from quadrupedgpt.locomotion import mpc_controller
+
+    monkeypatch.setattr(mpc_controller, "_WARNED_HEIGHTS", set())
     with caplog.at_level(logging.WARNING):
         z = walk(BehaviorParams(body_height_m=0.42), seconds=2.5)["z"]
-    assert "outside what the Go2's legs can hold" in caplog.text
+    assert caplog.text.count("outside what the Go2's legs can hold") == 1     # once, not every step
     assert z == pytest.approx(0.36, abs=0.02)
 
 

@@ -30,6 +30,7 @@ from quadrupedgpt.robot import go2
 from quadrupedgpt.robot.base import RobotState
 
 log = logging.getLogger(__name__)
+_WARNED_HEIGHTS: set[float] = set()
 
 
 @dataclass(frozen=True)
@@ -59,7 +60,6 @@ class MPCController:
         self.ground_height = ground_height
         self.mpc = ConvexMPC(SRBModel(go2.TOTAL_MASS_KG, go2.INERTIA_BODY.copy()), config.mpc)
         self.clock = GaitClock()
-        self._warned: set[str] = set()
         self._kp = np.diag(config.swing_kp)
         self._kd = np.diag(config.swing_kd)
 
@@ -148,8 +148,8 @@ class MPCController:
 
     def _reachable_height(self, h: float) -> float:
         clipped = float(np.clip(h, go2.MIN_BODY_HEIGHT_M, go2.MAX_BODY_HEIGHT_M))
-        if clipped != h and f"h{h}" not in self._warned:
-            self._warned.add(f"h{h}")
+        if clipped != h and h not in _WARNED_HEIGHTS:    # once per value and process
+            _WARNED_HEIGHTS.add(h)
             log.warning("body height %.3f m is outside what the Go2's legs can hold while walking "
                         "(%.2f..%.2f m); using %.3f m", h, go2.MIN_BODY_HEIGHT_M, go2.MAX_BODY_HEIGHT_M,
                         clipped)
