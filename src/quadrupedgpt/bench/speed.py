@@ -62,7 +62,8 @@ def run(args: argparse.Namespace) -> int:
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     r = measure(args.seconds)
     text = (f"# Speed: simulation + controller\n\nCommand: `quadrupedgpt bench speed --seconds {args.seconds:g}`\n\n"
-            f"One core ({pinned}; 1-minute load average {load:.1f} on {os.cpu_count()} CPUs at the start), "
+            f"One core ({pinned}, niceness {os.nice(0)}; 1-minute load average {load:.1f} on {os.cpu_count()} CPUs "
+            f"at the start), "
             f"trot at 1 m/s on flat ground, physics at 200 Hz, MPC at 50 Hz. Both loops run in the same "
             f"process one after the other, so their ratio is robust to a busy machine; the real-time factors "
             f"are not.\n\n"
