@@ -141,13 +141,13 @@ class MPCController:
             dq_des = np.linalg.solve(J, v_rel)
         except np.linalg.LinAlgError:
             dq_des = np.zeros(3)
-        dq_des = np.clip(dq_des, -30.0, 30.0)
+        dq_des = np.minimum(np.maximum(dq_des, -30.0), 30.0)
         cfg = self.cfg
         return cfg.swing_joint_kp * (q_des - state.q[sl]) + cfg.swing_joint_kd * (dq_des - state.dq[sl]) \
             + state.joint_bias[sl]
 
     def _reachable_height(self, h: float) -> float:
-        clipped = float(np.clip(h, go2.MIN_BODY_HEIGHT_M, go2.MAX_BODY_HEIGHT_M))
+        clipped = min(max(float(h), go2.MIN_BODY_HEIGHT_M), go2.MAX_BODY_HEIGHT_M)
         if clipped != h and h not in _WARNED_HEIGHTS:    # once per value and process
             _WARNED_HEIGHTS.add(h)
             log.warning("body height %.3f m is outside what the Go2's legs can hold while walking "

@@ -21,7 +21,7 @@ GRAVITY = 9.81
 def swing_reference(p0: np.ndarray, pf: np.ndarray, s: float, duration_s: float,
                     height_m: float) -> tuple[np.ndarray, np.ndarray]:
     """Desired position and velocity of a swing foot at progress ``s``."""
-    s = float(np.clip(s, 0.0, 1.0))
+    s = min(max(float(s), 0.0), 1.0)
     b, db = 3 * s ** 2 - 2 * s ** 3, 6 * s - 6 * s ** 2
     bump, dbump = 16 * s ** 2 * (1 - s) ** 2, 32 * s * (1 - s) * (1 - 2 * s)
     delta = pf - p0

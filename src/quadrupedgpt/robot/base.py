@@ -6,7 +6,9 @@ FL, FR, RL, RR x (hip, thigh, calf) everywhere (:data:`JOINT_NAMES`); feet in th
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -53,12 +55,12 @@ class RobotState:
     def base_lin_vel_body(self) -> np.ndarray:
         return self.base_rot.T @ self.base_lin_vel
 
-    @property
+    @cached_property
     def rpy(self) -> np.ndarray:
         """Roll, pitch, yaw (ZYX Euler, rad). Positive pitch is nose down."""
         R = self.base_rot
-        return np.array([np.arctan2(R[2, 1], R[2, 2]), -np.arcsin(np.clip(R[2, 0], -1, 1)),
-                         np.arctan2(R[1, 0], R[0, 0])])
+        return np.array([math.atan2(R[2, 1], R[2, 2]), -math.asin(min(max(R[2, 0], -1.0), 1.0)),
+                         math.atan2(R[1, 0], R[0, 0])])
 
     @property
     def foot_contact(self) -> np.ndarray:
