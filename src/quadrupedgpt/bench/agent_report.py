@@ -19,6 +19,21 @@ def _cell(text: Any) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
 
+def code_version() -> str:
+    """The git commit of the code that ran, with ``+changes`` when the work tree differs (or "unknown")."""
+    import subprocess
+
+    root = Path(__file__).resolve().parents[3]
+    try:
+        head = subprocess.run(["git", "-C", str(root), "rev-parse", "--short", "HEAD"], capture_output=True,
+                              text=True, timeout=10, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no", "src"],
+                               capture_output=True, text=True, timeout=10, check=True).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return head + (" +uncommitted changes under src/" if dirty else "")
+
+
 def write_report(rows: list[dict[str, Any]], out_dir: Path, wall_s: float, args: argparse.Namespace) -> Path:
     """Write ``agent.md``: success rates, then one line per episode."""
     example = [r for r in rows if r["id"] == "example"]
@@ -38,7 +53,7 @@ def write_report(rows: list[dict[str, Any]], out_dir: Path, wall_s: float, args:
         f"| shipped multi-step tasks (`bench/data/agent_tasks.jsonl`) | {_rate(shipped)} |",
         "",
         (f"Wall time {wall_s / 60:.1f} min with {args.workers} worker process(es) on {platform.machine()} "
-        f"({os.cpu_count()} CPUs, load average {load:.1f} at the end)."),
+        f"({os.cpu_count()} CPUs, load average {load:.1f} at the end); code {code_version()}."),
         "",
         "| task | world | seed | instruction | result | skills run | distance to target (m) | robot s | wall s | why not (or the stop's report) |",
         "|---|---|---|---|---|---|---|---|---|---|",
