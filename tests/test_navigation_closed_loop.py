@@ -21,6 +21,7 @@ from quadrupedgpt.navigation.task import resolve_task
 from quadrupedgpt.planning.navigator import Navigator, NavStatus
 from quadrupedgpt.reasoning import make_reasoner
 from quadrupedgpt.skills.registry import Posture
+from quadrupedgpt.skills.runner import Outcome
 from quadrupedgpt.skills.sim_runner import SimSkillRunner
 from quadrupedgpt.world.build import World
 from quadrupedgpt.world.spec import ObjectSpec, PatchSpec, RoomSpec, WorldSpec
@@ -110,7 +111,20 @@ def test_a_fall_gets_one_stand_up_attempt_then_ends_as_fell():
     sim.data.qpos[3:7] = [np.cos(a / 2), np.sin(a / 2), 0.0, 0.0]
     sim.data.qpos[2] = 0.2
     runner = SimSkillRunner(sim)
+    # stand_up rights a robot on its side (tests/test_skills_recovery.py); here it must fail
+    runner.register("stand_up", lambda r, call: Outcome(False, "cannot stand (test)"))
     res = navigate(runner, world, "find the table", gaits=PresetGaits(), config=CONFIG)
     assert res.outcome.ending is Ending.FELL and res.outcome.recoveries == 1
     assert "stand_up" in res.outcome.reason and res.monitor.track.falls == 1
     assert res.outcome.sim_time_s < 1.0
+
+
+def test_a_fall_on_its_side_is_righted_by_stand_up_and_the_episode_goes_on():
+    world = World(scenarios.table_behind_gravel())
+    sim = world_sim(world)
+    a = 1.3                                                          # lying on its side
+    sim.data.qpos[3:7] = [np.cos(a / 2), np.sin(a / 2), 0.0, 0.0]
+    sim.data.qpos[2] = 0.2
+    res = navigate(SimSkillRunner(sim), world, "find the table", gaits=PresetGaits(), config=CONFIG)
+    assert res.outcome.recoveries == 1 and res.monitor.track.falls == 1
+    assert res.outcome.ending is Ending.REACHED and res.success, res.outcome.reason

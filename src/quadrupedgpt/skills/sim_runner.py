@@ -143,16 +143,17 @@ class SimSkillRunner:
         return np.asarray(pose, dtype=float)
 
     def move_through(self, poses: list[BodyPose | np.ndarray], durations_s: list[float],
-                     settle_s: float | None = None) -> MotionLog:
+                     settle_s: float | None = None, falls: bool = True) -> MotionLog:
         """Follow a minimum-jerk trajectory from the measured joints through ``poses``, then hold the
-        last one for ``settle_s``; returns the log (stops early on a fall)."""
+        last one for ``settle_s``; returns the log (stops early on a fall). ``falls=False`` is for
+        motions meant to start and pass through large tilts (righting after a fall): no fall check."""
         if len(poses) != len(durations_s):
             raise SkillError(f"{len(poses)} poses need {len(poses)} durations, got {len(durations_s)}")
         state = self.sim.state()
         traj = JointTrajectory.through(state.q, [self.joints(p) for p in poses], list(durations_s))
         self.controller.follow(traj, state.time_s)
         settle = self.config.settle_s if settle_s is None else settle_s
-        return self._advance(traj.duration_s + settle)
+        return self._advance(traj.duration_s + settle, falls=falls)
 
     def hold(self, duration_s: float) -> MotionLog:
         """Keep the current joint targets for ``duration_s`` of simulated time."""
@@ -165,7 +166,8 @@ class SimSkillRunner:
         self.controller.reset(self.sim.state())
         return log
 
-    def _advance(self, duration_s: float, compute: Callable[[RobotState], np.ndarray] | None = None) -> MotionLog:
+    def _advance(self, duration_s: float, compute: Callable[[RobotState], np.ndarray] | None = None,
+                 falls: bool = True) -> MotionLog:
         sim, cfg, log = self.sim, self.config, MotionLog()
         self.controller.peak_demand = np.zeros(12)
         fn = compute if compute is not None else self.controller.compute
@@ -174,8 +176,8 @@ class SimSkillRunner:
             state = sim.state()
             m = BodyMeasure.of(state, self.ground_z)
             log.add(m, state.dq)
-            touching = sim.body_contact()
-            if m.tilt_rad > cfg.fall_tilt_rad or (touching and not lying):
+            touching = sim.body_contact() if falls else False
+            if falls and (m.tilt_rad > cfg.fall_tilt_rad or (touching and not lying)):
                 log.fell = f"fell at t={m.time_s:.2f} s (tilt {m.tilt_rad:.2f} rad, base on the ground {touching})"
                 break
             sim.apply_torques(fn(state))

@@ -3,7 +3,7 @@
 | skill | motion | success, measured |
 |---|---|---|
 | sit_down | rear hips down, nose up, front legs straight | rear of the base ≤ 0.20 m, pitch ≤ −0.25 rad |
-| stand_up | back to the 0.30 m stance | height ≥ 0.26 m, roll and pitch within 0.08 rad |
+| stand_up | back to the 0.30 m stance; after a fall, self-righting first (:mod:`.recovery`) | height ≥ 0.26 m, roll and pitch within 0.08 rad |
 | squat_down | body lowered to 0.15 m, level | height ≤ 0.18 m, roll and pitch within 0.08 rad |
 | lift_up_paw | weight onto three legs, front-right paw up, held, put down | paw ≥ 0.08 m up, posture kept |
 | shake_body | body rolls ±0.25 rad four times over planted feet | roll amplitude ≥ 0.12 rad, ≥ 6 sign changes, standing |
@@ -22,6 +22,7 @@ import numpy as np
 from quadrupedgpt.robot.base import LEGS
 from quadrupedgpt.skills import poses as P
 from quadrupedgpt.skills.measure import BodyMeasure, is_sitting, oscillation_amplitude, zero_crossings
+from quadrupedgpt.skills.recovery import needs_recovery, recover
 from quadrupedgpt.skills.registry import Posture, SkillCall
 from quadrupedgpt.skills.runner import Outcome
 from quadrupedgpt.skills.sim_runner import MotionLog, SimSkill, SimSkillRunner
@@ -62,13 +63,21 @@ def sit_down(r: SimSkillRunner, call: SkillCall) -> Outcome:
 
 
 def stand_up(r: SimSkillRunner, call: SkillCall) -> Outcome:
-    log = r.move_through([P.STAND], [1.5])
-    m = r.measure()
-    if (bad := _fail_on_fall(log)) is not None:
-        return bad
+    """Stand from any posture; a fallen robot (on a side, its back, propped) first rights itself."""
+    if needs_recovery(r):
+        rec, m = recover(r)
+        if not rec.ok:
+            return rec
+        data = rec.data
+    else:
+        log = r.move_through([P.STAND], [1.5])
+        m = r.measure()
+        if (bad := _fail_on_fall(log)) is not None:
+            return bad
+        data = log.summary()
     ok = m.height_m >= CHECKS.stand_min_height_m and _level(m)
     return Outcome(ok, "" if ok else f"not standing: height {m.height_m:.3f} m, roll {m.roll_rad:.3f}, "
-                   f"pitch {m.pitch_rad:.3f} rad", log.summary())
+                   f"pitch {m.pitch_rad:.3f} rad", data)
 
 
 def squat_down(r: SimSkillRunner, call: SkillCall) -> Outcome:
