@@ -65,6 +65,18 @@ def test_stand_up_rights_a_fallen_robot(case, roll, kp, start):
     assert np.abs(np.diff(q, axis=0)).max() / sim.control_dt_s < 15.0
 
 
+def test_stand_up_from_the_nose_crouches_first():
+    """Dropped nose first, the Go2 rests on its head and front legs; a plain stand would leave it
+    pitched, so stand_up goes through the crouch."""
+    sim = dropped(0.0, 20.0, pitch_rad=1.3)
+    runner, truth = runner_for(sim)
+    assert runner.measure().pitch_rad > 0.35 and runner.posture() is None
+    res = runner.run("stand_up")
+    assert res.ok, res.reason
+    assert [mv["move"] for mv in res.data["recovery_moves"]] == ["crouch_stand"]
+    assert truth.pos[-1][2] > 0.27 and abs(truth.pitch[-1]) < 0.05
+
+
 def test_upright_stand_up_is_unchanged():
     """Standing or sitting, stand_up is the plain 1.5 s move to the stance, with no righting."""
     sim = standing_sim()

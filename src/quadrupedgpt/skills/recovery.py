@@ -15,8 +15,9 @@ which limit stopped it. The keyframes were found by a seeded search in this simu
 from drops onto either side and the back (``tests/test_skills_recovery.py``); stills of two
 recoveries are in ``docs/img/recovery.png`` (:mod:`.recovery_pictures`).
 
-Known limits: falls onto the nose or tail (large pitch, small roll) get the plain stand, not a
-righting move; the moves saturate some motors for a moment (the PD demand exceeds the limit, the
+A robot resting on its nose or tail (pitch, little roll) goes straight to the crouch and stand.
+
+Known limits: the moves saturate some motors for a moment (the PD demand exceeds the limit, the
 applied torque is clipped to it); only flat ground was tried.
 """
 
@@ -74,6 +75,7 @@ class RecoveryConfig:
 
     back_roll_rad: float = 2.3
     belly_roll_rad: float = 0.45   # |roll| below: belly-down; above it, in no posture: needs righting
+    nose_pitch_rad: float = 0.3    # |pitch| above it, in no posture: on the nose or tail, crouch first
     max_moves: int = 4
     max_stand_tries: int = 2
     timeout_s: float = 15.0
@@ -83,12 +85,14 @@ class RecoveryConfig:
 
 
 def needs_recovery(r: SimSkillRunner, cfg: RecoveryConfig = RecoveryConfig()) -> bool:
-    """True when the body is tilted beyond the runner's fall threshold, or rolled onto its legs
-    (|roll| above ``belly_roll_rad``) in no posture: a plain stand would not get it up."""
+    """True when the body is tilted beyond the runner's fall threshold, or, in no posture, rolled onto
+    its legs (|roll| above ``belly_roll_rad``) or resting on its nose or tail (|pitch| above
+    ``nose_pitch_rad``): a plain stand would not get it up."""
     m = r.measure()
     if m.tilt_rad > r.config.fall_tilt_rad:
         return True
-    return abs(m.roll_rad) > cfg.belly_roll_rad and r.posture() is None
+    tipped = abs(m.roll_rad) > cfg.belly_roll_rad or abs(m.pitch_rad) > cfg.nose_pitch_rad
+    return tipped and r.posture() is None
 
 
 def _side(m: BodyMeasure) -> float:
@@ -122,12 +126,14 @@ def recover(r: SimSkillRunner, cfg: RecoveryConfig = RecoveryConfig()) -> tuple[
                                f"{m.height_m:.3f} m, roll {m.roll_rad:.2f}, pitch {m.pitch_rad:.2f} rad)",
                                _summary(moves, logs, t0, r)), m
             stands += 1
-            log = r.move_through([P.SQUAT, P.STAND], [cfg.crouch_s, cfg.rise_s])
+            # no fall check: it may start pitched beyond the fall tilt (on the nose); the end is measured
+            log = r.move_through([P.SQUAT, P.STAND], [cfg.crouch_s, cfg.rise_s], falls=False)
             logs.append(log)
-            moves.append({"move": "crouch_stand", "t_s": round(r.sim.time_s - t0, 3), "fell": log.fell,
+            moves.append({"move": "crouch_stand", "t_s": round(r.sim.time_s - t0, 3),
                           "peak_torque_ratio": round(log.peak_torque_ratio, 3)})
+            r.update_ground()   # lying, a foot may have rested on the robot itself
             end = r.measure()
-            if log.fell is None and is_standing(end, r.config.thresholds):
+            if is_standing(end, r.config.thresholds):
                 return Outcome(True, "", _summary(moves, logs, t0, r)), end
             continue
         if sum(1 for mv in moves if mv["move"] != "crouch_stand") >= cfg.max_moves:

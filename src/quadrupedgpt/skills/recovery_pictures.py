@@ -23,14 +23,17 @@ CASES = {"left side down": (-1.57, 20.0), "on its back": (np.pi, 0.0)}
 TIMES_S = (0.0, 0.8, 1.6, 2.4, 3.4, 4.6)
 
 
-def fallen_sim(roll_rad: float, spring_kp: float = 0.0, settle_s: float = 1.5) -> SimGo2:
-    """A Go2 in the standing pose released 0.2 m up with its base rolled by ``roll_rad`` (an initial
-    condition in ``qpos``), settled for ``settle_s``: joints passive, or held by weak springs of
-    ``spring_kp`` N m/rad (a limp robot; fully passive, it does not stay on a side)."""
+def fallen_sim(roll_rad: float, spring_kp: float = 0.0, settle_s: float = 1.5,
+               pitch_rad: float = 0.0) -> SimGo2:
+    """A Go2 in the standing pose released 0.2 m up (0.3 m when pitched) with its base rotated by
+    R_y(pitch) R_x(roll) (an initial condition in ``qpos``), settled for ``settle_s``: joints passive,
+    or held by weak springs of ``spring_kp`` N m/rad (a limp robot; fully passive, it does not stay on
+    a side)."""
     sim = standing_sim()
     q0 = sim.state().q
-    sim.data.qpos[3:7] = [np.cos(roll_rad / 2), np.sin(roll_rad / 2), 0.0, 0.0]
-    sim.data.qpos[2] = 0.2
+    cr, sr, cp, sp = np.cos(roll_rad / 2), np.sin(roll_rad / 2), np.cos(pitch_rad / 2), np.sin(pitch_rad / 2)
+    sim.data.qpos[3:7] = [cp * cr, cp * sr, sp * cr, -sp * sr]
+    sim.data.qpos[2] = 0.3 if pitch_rad else 0.2
     mujoco.mj_forward(sim.model, sim.data)
     kd = 1.0 if spring_kp else 0.0
     for _ in range(round(settle_s / sim.control_dt_s)):

@@ -16,12 +16,19 @@ Poses are in :mod:`quadrupedgpt.skills.poses`; thresholds in :class:`SkillChecks
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from quadrupedgpt.robot.base import LEGS
 from quadrupedgpt.skills import poses as P
-from quadrupedgpt.skills.measure import BodyMeasure, is_sitting, oscillation_amplitude, zero_crossings
+from quadrupedgpt.skills.measure import (
+    BodyMeasure,
+    is_sitting,
+    is_standing,
+    oscillation_amplitude,
+    zero_crossings,
+)
 from quadrupedgpt.skills.recovery import needs_recovery, recover
 from quadrupedgpt.skills.registry import Posture, SkillCall
 from quadrupedgpt.skills.runner import Outcome
@@ -63,18 +70,21 @@ def sit_down(r: SimSkillRunner, call: SkillCall) -> Outcome:
 
 
 def stand_up(r: SimSkillRunner, call: SkillCall) -> Outcome:
-    """Stand from any posture; a fallen robot (on a side, its back, propped) first rights itself."""
-    if needs_recovery(r):
-        rec, m = recover(r)
-        if not rec.ok:
-            return rec
-        data = rec.data
-    else:
+    """Stand from any posture; a fallen robot (on a side, its back, propped) first rights itself, and
+    so does one that started in no posture (a collapse) and did not get up with the plain stand."""
+    fallen, collapsed = needs_recovery(r), r.posture() is None
+    data: dict[str, Any] = {}
+    if not fallen:
         log = r.move_through([P.STAND], [1.5])
         m = r.measure()
-        if (bad := _fail_on_fall(log)) is not None:
-            return bad
         data = log.summary()
+        if not collapsed and (bad := _fail_on_fall(log)) is not None:
+            return bad
+    if fallen or (collapsed and (data.get("fell") or not is_standing(m, r.config.thresholds))):
+        rec, m = recover(r)
+        data = {**rec.data, "plain_stand": data} if data else rec.data
+        if not rec.ok:
+            return Outcome(False, rec.reason, data)
     ok = m.height_m >= CHECKS.stand_min_height_m and _level(m)
     return Outcome(ok, "" if ok else f"not standing: height {m.height_m:.3f} m, roll {m.roll_rad:.3f}, "
                    f"pitch {m.pitch_rad:.3f} rad", data)
