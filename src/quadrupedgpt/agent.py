@@ -6,7 +6,8 @@
    a refusal or a reasoner failure ends here, before anything moves.
 2. The skills run in order through the :class:`~quadrupedgpt.skills.runner.SkillRunner`. Before each,
    a fallen robot is recovered (``stand_up``) and a skill that needs standing from another posture gets a
-   ``stand_up`` first (role ``repair``).
+   ``stand_up`` first (role ``repair``); after a navigate_to that more skills follow, a ``stand_up``
+   puts all four feet down in the skills' stance (role ``settle``: walking may end mid-step).
 3. A failed skill: after a fall the robot is recovered; a navigation that found no target after
    exploring, or found it unreachable, stops with that report (asking again cannot help); any other
    failure is re-planned at most ``max_replans`` times: the failed and remaining skills are told back
@@ -119,6 +120,8 @@ class Agent:
                 return self._end(report, "stopped", report.reason)
             result = self._run_skill(report, call, "plan")
             if result.ok:
+                if call.name == "navigate_to" and run.queue and not self._settle(run):
+                    return self._end(report, "stopped", report.reason)
                 continue
             if not self._after_failure(run, call, result):
                 return self._end(report, "stopped", report.reason)
@@ -154,6 +157,13 @@ class Agent:
         result = self._run_skill(run.report, validate_call("stand_up"), "recovery")
         if not result.ok:
             run.report.reason = f"{why}; recovery (stand_up) failed: {result.reason}"
+        return result.ok
+
+    def _settle(self, run: _Run) -> bool:
+        """After walking, all four feet down in the skills' stance (the walk may end mid-step)."""
+        result = self._run_skill(run.report, validate_call("stand_up"), "settle")
+        if not result.ok:
+            run.report.reason = f"stand_up after walking failed: {result.reason}"
         return result.ok
 
     def _ready(self, run: _Run, call: SkillCall) -> bool:

@@ -46,7 +46,8 @@ def test_example_plan_runs_in_order_and_is_traced(runner, fake_nav, tmp_path):
     trace.close()
     assert report.ok, report.summary()
     names = [s.call.name for s in report.steps]
-    assert names == ["squat_down", "stand_up", "greet", "navigate_to", "sit_down"]
+    assert names == ["squat_down", "stand_up", "greet", "navigate_to", "stand_up", "sit_down"]
+    assert [s.role for s in report.steps][3:5] == ["plan", "settle"]     # feet down after walking
     assert nav.calls[0]["goal"]["category"] == "clothes" and nav.calls[0]["goal"]["color"] == "blue"
     assert nav.calls[0]["through"] == ["bed", "grass"]
     # ground truth: sitting leaves the base low and pitched nose-up, upright overall
@@ -63,7 +64,7 @@ def test_example_plan_runs_in_order_and_is_traced(runner, fake_nav, tmp_path):
     for a, b in itertools.pairwise(skills):
         assert a["start_s"] < a["end_s"] <= b["start_s"] + 1e-9
         assert a["wall_start"] <= a["wall_end"] <= b["wall_start"]
-    assert all(s["ok"] and s["role"] == "plan" for s in skills)
+    assert all(s["ok"] for s in skills) and [s["role"] for s in skills].count("plan") == 5
     assert skills[2]["data"]["speech"]["text"] == "Hello!"
     assert events[-1]["kind"] == "instruction_end" and events[-1]["status"] == "done"
     assert [e["seq"] for e in events] == list(range(len(events)))
@@ -75,7 +76,7 @@ def test_failed_skill_is_replanned_once_then_succeeds(runner, fake_nav):
     agent = Agent(make_reasoner(), runner)
     report = agent.execute(EXAMPLE)
     assert report.ok and report.replans == 1, report.summary()
-    assert [s.call.name for s in report.steps][-3:] == ["navigate_to", "navigate_to", "sit_down"]
+    assert [s.call.name for s in report.steps][-4:] == ["navigate_to", "navigate_to", "stand_up", "sit_down"]
     [replan] = agent.trace.of_kind("replan")
     assert replan["text"] == "walk through the bed and grass, find the blue clothes, then sit down"
     decomposed = [e["args"]["instruction"] for e in agent.trace.of_kind("reasoner_call") if e["method"] == "decompose"]
