@@ -16,11 +16,12 @@ def test_lss_command_prints_and_writes_the_decision(tmp_path, capsys):
     out = tmp_path / "d.json"
     assert main(["lss", "--terrain", "flat", "--control-steps", "4", "--workers", "1", "--json", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "candidates: 162" in text and "winner:" in text and "rung    4 steps: 2 candidates" in text
+    # the paper's 162-point grid and the centre of the located ranges
+    assert "candidates: 163" in text and "winner:" in text and "rung    4 steps: 2 candidates" in text
     d = json.loads(out.read_text())
-    assert d["n_candidates"] == 162 and d["levels"]["swing_height_m"] == "low"
-    assert [r["candidates"] for r in d["rungs"]] == [162, 17, 2]
-    assert d["simulated_steps"] <= 162 * 1 + 17 * 2 + 2 * 4
+    assert d["n_candidates"] == 163 and d["levels"]["swing_height_m"] == "low"
+    assert [r["candidates"] for r in d["rungs"]] == [163, 17, 2]
+    assert d["simulated_steps"] <= 163 * 1 + 17 * 2 + 2 * 4
     assert set(d["metrics"]) == {"r_vxy", "r_wz", "r_cv", "r_cf"}
 
 

@@ -34,12 +34,15 @@ def test_stairs_up_offline_finds_the_synthetic_optimum():
     cfg = LSSConfig(control_steps=100, halving=HalvingConfig(rungs=(10, 100), keep=0.1))
     d = run_lss("upward_stairs", r, SERIAL, cfg, sim=fake_sim)
     assert d.levels["body_height_m"] == "high" and d.levels["swing_height_m"] == "high"
-    assert d.n_candidates == 3 * 3 * 3 * 3 * 2
+    assert d.n_candidates == 3 * 3 * 3 * 3 * 2 + 1      # the grid and the centre of the ranges
     assert d.winner == {**TARGET, "gait": "trot"}
-    assert [r["candidates"] for r in d.rungs] == [162, 17]
-    assert d.simulated_steps == 162 * 10 + 17 * 100
+    assert [r["candidates"] for r in d.rungs] == [163, 17]
+    assert d.simulated_steps == 163 * 10 + 17 * 100
     full = run_lss("upward_stairs", r, SERIAL, LSSConfig(control_steps=100, halving=None), sim=fake_sim)
-    assert full.winner == d.winner and full.simulated_steps == 162 * 100
+    assert full.winner == d.winner and full.simulated_steps == 163 * 100
+    paper = run_lss("upward_stairs", r, SERIAL, LSSConfig(control_steps=100, halving=None, centre_candidate=False),
+                    sim=fake_sim)
+    assert paper.n_candidates == 162 and paper.winner == d.winner
 
 
 class BadReasoner:
@@ -65,15 +68,15 @@ def test_bad_reasoner_output_falls_back_per_parameter(caplog):
     assert d.levels["body_height_m"] == "high" and d.ranges["body_height_m"] == [0.30, 0.40]
     assert d.ranges["step_freq_hz"] == [1.5, 4.0] and d.ranges["stance_width_m"] == [0.05, 0.45]
     assert d.gait == "trot"
-    assert d.n_candidates == 3 * 13 * 3 * 12 * 9
+    assert d.n_candidates == 3 * 13 * 3 * 12 * 9 + 1
     assert any("fell back" in rec.getMessage() for rec in caplog.records)
     medium = run_lss("upward_stairs", BadReasoner(), SERIAL, LSSConfig(control_steps=20, fallback="medium",
                      halving=cfg.halving), sim=fake_sim)
-    assert medium.ranges["step_freq_hz"] == [2.5, 3.0] and medium.n_candidates == 3 * 3 * 3 * 3 * 2
+    assert medium.ranges["step_freq_hz"] == [2.5, 3.0] and medium.n_candidates == 3 * 3 * 3 * 3 * 2 + 1
     # too many candidates under "full": the fell-back parameters are narrowed to medium, with a warning
     capped = run_lss("upward_stairs", BadReasoner(), SERIAL, LSSConfig(control_steps=20, max_candidates=1000,
                      halving=cfg.halving), sim=fake_sim)
-    assert capped.n_candidates == 162 and any("medium level" in rec.getMessage() for rec in caplog.records)
+    assert capped.n_candidates == 163 and any("medium level" in rec.getMessage() for rec in caplog.records)
 
 
 def test_decision_cache_reuses_and_separates(tmp_path):

@@ -10,6 +10,7 @@ from quadrupedgpt.adaptation.sampling import (
     grid_axes,
     level_midpoints,
     quintile_points,
+    with_centre,
 )
 from quadrupedgpt.behavior import PARAM_SPECS, Gait, Level
 from quadrupedgpt.reasoning import RangeLocation
@@ -62,3 +63,19 @@ def test_ablation_points():
 def test_missing_range_is_an_error():
     with pytest.raises(AdaptationError, match="stance_width_m"):
         grid_axes({k: v for k, v in MEDIUM.items() if k != "stance_width_m"})
+
+
+def test_the_centre_of_the_ranges_joins_the_grid_once():
+    cands = candidate_grid(MEDIUM, "trot")
+    both = with_centre(cands, MEDIUM, "trot")
+    assert len(both) == 163 and both[:162] == cands
+    # medium levels: height 0.20-0.30, frequency 2.5-3.0, pitch -0.08-0.08, swing 0.11-0.16, width 0.21-0.29
+    c = both[-1]
+    assert (c.body_height_m, c.step_freq_hz, c.body_pitch_rad, c.swing_height_m, c.stance_width_m) == \
+        pytest.approx((0.25, 2.75, 0.0, 0.135, 0.25))
+    assert c not in cands and c.gait is Gait.TROT
+    # ranges whose centres lie on the grid add nothing
+    on_grid = {"body_height_m": (0.2, 0.3), "step_freq_hz": (2.5, 2.9), "body_pitch_rad": (-0.08, 0.08),
+               "swing_height_m": (0.11, 0.15), "stance_width_m": (0.21, 0.31)}
+    grid = candidate_grid(on_grid, "trot")
+    assert with_centre(grid, on_grid, "trot") == grid

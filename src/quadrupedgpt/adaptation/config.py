@@ -18,6 +18,8 @@ class LSSConfig:
     every candidate is simulated on (more than one: robust selection by the mean). ``halving``: None
     simulates the full grid for ``control_steps``; otherwise successive halving whose last rung must
     equal ``control_steps``. ``max_candidates`` refuses grids that would take too long.
+    ``centre_candidate`` (past the paper): the centre of the located ranges, which the paper's grid
+    rarely contains and which is what the reasoner's own numeric answer would be, is a candidate too.
     """
 
     control_steps: int = 250
@@ -26,6 +28,7 @@ class LSSConfig:
     halving: HalvingConfig | None = field(default_factory=HalvingConfig)
     tie_tol: float = 1e-6
     max_candidates: int = 5000
+    centre_candidate: bool = True
 
     def __post_init__(self) -> None:
         if self.control_steps < 1:

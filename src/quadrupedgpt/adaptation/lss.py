@@ -21,7 +21,7 @@ from quadrupedgpt.adaptation.config import LSSConfig
 from quadrupedgpt.adaptation.errors import AdaptationError
 from quadrupedgpt.adaptation.executors import Executor, Progress
 from quadrupedgpt.adaptation.halving import HalvingConfig, HalvingResult, successive_halving
-from quadrupedgpt.adaptation.sampling import candidate_grid, count_candidates
+from quadrupedgpt.adaptation.sampling import candidate_grid, count_candidates, with_centre
 from quadrupedgpt.adaptation.selection import Score, rank, select_best
 from quadrupedgpt.adaptation.simulate import SimJob, SimOutcome, score_candidates, simulate
 from quadrupedgpt.behavior import BehaviorParams
@@ -143,6 +143,8 @@ def run_lss(terrain: str | Terrain, reasoner: Reasoner, executor: Executor, conf
                     config.max_candidates)
         ranges = location.ranges("medium")
     candidates = candidate_grid(ranges, location.gait)
+    if config.centre_candidate:
+        candidates = with_centre(candidates, ranges, location.gait)
     if len(candidates) > config.max_candidates:
         raise AdaptationError(f"{len(candidates)} candidates exceed max_candidates={config.max_candidates}; "
                               "narrow the ranges or raise the limit")

@@ -88,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
     if args.terrain:
         get_terrain(args.terrain)
     loc = reasoner.locate_ranges(description, args.image)
-    total = planned_jobs(count_candidates(loc.ranges(config.fallback)), config)
+    total = planned_jobs(count_candidates(loc.ranges(config.fallback)) + int(config.centre_candidate), config)
     try:
         with tqdm(total=total, desc="LSS episodes", file=sys.stderr) as bar:
             if args.scene:

@@ -49,6 +49,15 @@ def candidate_grid(ranges: Ranges, gait: Gait | str = Gait.TROT) -> list[Behavio
             for combo in itertools.product(*(axes[n] for n in NUMERIC_PARAMS))]
 
 
+def with_centre(candidates: list[BehaviorParams], ranges: Ranges,
+                gait: Gait | str = Gait.TROT) -> list[BehaviorParams]:
+    """``candidates`` and, last, the centre of ``ranges`` (each parameter at the middle of its range)
+    unless it is one of them already."""
+    centre = BehaviorParams(gait=Gait.parse(gait),
+                            **{n: round((float(ranges[n][0]) + float(ranges[n][1])) / 2, 6) for n in NUMERIC_PARAMS})
+    return candidates if centre in candidates else [*candidates, centre]
+
+
 def full_table_ranges() -> dict[str, tuple[float, float]]:
     """The full range of every parameter (what a parameter falls back to under policy ``full``)."""
     return {name: spec.full_range for name, spec in PARAM_SPECS.items()}

@@ -75,7 +75,7 @@ def bench_terrain(terrain: str, args: argparse.Namespace, reasoner, executor, co
     ctx = MethodContext(terrain, description, reasoner, lss=lambda: decisions["halving"],
                         random_sets=args.random_sets, random_seed=zlib.crc32(terrain.encode()) % 10_000)
     loc = reasoner.locate_ranges(description)
-    n = count_candidates(loc.ranges(config.fallback))
+    n = count_candidates(loc.ranges(config.fallback)) + int(config.centre_candidate)
     bar.total += planned_jobs(n, config)
     bar.refresh()
     load = {"halving": os.getloadavg()[0]}

@@ -19,7 +19,7 @@ import numpy as np
 from quadrupedgpt.adaptation.config import LSSConfig
 from quadrupedgpt.adaptation.executors import Executor, ExecutorConfig, Progress, make_executor
 from quadrupedgpt.adaptation.lss import LSSDecision, run_lss
-from quadrupedgpt.adaptation.sampling import candidate_grid
+from quadrupedgpt.adaptation.sampling import candidate_grid, with_centre
 from quadrupedgpt.adaptation.simulate import SimJob, SimOutcome, simulate
 from quadrupedgpt.reasoning import RangeLocation, Reasoner
 
@@ -35,6 +35,8 @@ def full_grid(terrain: str, reasoner: Reasoner, executor: Executor, config: LSSC
     steps each episode ran (candidates × seeds)."""
     config = replace(config, halving=None)
     candidates = candidate_grid(location.ranges(config.fallback), location.gait)
+    if config.centre_candidate:
+        candidates = with_centre(candidates, location.ranges(config.fallback), location.gait)
     jobs = [SimJob(terrain, p, s, config.control_steps) for p in candidates for s in config.selection_seeds]
     t0 = time.perf_counter()
     outcomes: list[SimOutcome] = executor.map(simulate, jobs, progress)

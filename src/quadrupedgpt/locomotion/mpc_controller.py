@@ -8,6 +8,13 @@ Per physics step (200 Hz):
   * stance legs apply τ = −Jᵀ f; swing legs follow the swing trajectory (apex h_f) towards a Raibert
     foothold placed at the stance width s_y with Cartesian PD, τ = Jᵀ (K_p e + K_d ė).
 
+With an elevation map and an edge ahead (a rise steeper than ``edge_slope``), three step-down aids
+switch on for a while: swing feet clear the map's edges (:func:`.swing.clearance_profile`), footholds
+move off edges and far enough past a drop that the calf clears it (:func:`.terrain_estimate.
+shin_clear_footholds`), and a foot due to touch down that is still above the map holds the gait clock
+and keeps reaching down, while feet that have landed stand. Smooth slopes and rough ground keep the
+plain controller.
+
 Body heights outside what the Go2's legs can hold while walking are clipped to
 [MIN_BODY_HEIGHT_M, MAX_BODY_HEIGHT_M] with a warning.
 """
@@ -24,8 +31,9 @@ from quadrupedgpt.behavior import BehaviorParams
 from quadrupedgpt.locomotion.controller import VelocityCommand
 from quadrupedgpt.locomotion.gait import GaitClock, desired_contact
 from quadrupedgpt.locomotion.mpc import ConvexMPC, MPCConfig, SRBModel
-from quadrupedgpt.locomotion.swing import raibert_foothold, swing_reference
-from quadrupedgpt.locomotion.terrain_estimate import GroundPlane, MapGround, adapt_footholds
+from quadrupedgpt.locomotion.swing import clearance_profile, raibert_foothold, swing_reference_clear
+from quadrupedgpt.locomotion.terrain_estimate import (GroundPlane, MapGround, adapt_footholds,
+                                                      shin_clear_footholds)
 from quadrupedgpt.robot import go2
 from quadrupedgpt.robot.base import RobotState
 
@@ -47,6 +55,15 @@ class MPCControllerConfig:
     terrain_pitch_gain: float = 1.0
     terrain_roll_gain: float = 0.0
     adapt_footholds: bool = False     # with an elevation map: step on the flattest spot nearby (opt-in)
+    swing_clearance_m: float | None = 0.03   # with an elevation map: swing feet clear edges by this much
+    # with an elevation map: a foot due to touch down that is still above the ground holds the gait
+    # clock (up to this long) while it keeps reaching down at touchdown_reach_mps
+    shin_clearance: bool = True       # with an elevation map: no foothold that rests a shin on an edge
+    edge_slope: float = 1.5
+    edge_lookahead_m: float = 0.3
+    edge_memory_s: float = 0.6
+    touchdown_hold_s: float = 0.15
+    touchdown_reach_mps: float = 1.0
 
 
 class MPCController:
@@ -76,6 +93,9 @@ class MPCController:
         self.next_forces = np.zeros((4, 3))
         self.solved_stance = np.ones(4, dtype=bool)
         self._steps = 0
+        self._hold_s = 0.0
+        self._shift_sign = np.zeros(4)
+        self._edge_s = 0.0
         self.foot_target = state.foot_pos.copy()
 
     def desired_contact(self) -> np.ndarray:
@@ -97,11 +117,17 @@ class MPCController:
                 self.plane.touchdown(leg, state.foot_pos[leg] - [0, 0, go2.FOOT_RADIUS_M], float(state.rpy[2]))
                 self._awaiting_touchdown[leg] = False
         self.prev_stance = stance
+        if self._hold_s > 0.0:
+            # while the gait clock waits for a late foot, feet that have already landed stand
+            stance = stance | (contact & (self.clock.swing_progress() > 0.85))
 
         yaw = float(state.rpy[2])
         c, s = np.cos(yaw), np.sin(yaw)
         v_cmd_w = np.array([c * command.vx - s * command.vy, s * command.vx + c * command.vy])
+        if self._steps % cfg.mpc_period_steps == 0:
+            self._watch_edges(state, yaw)
         footholds = self._footholds(state, command, params, v_cmd_w, height, yaw)
+        self._stance_now = stance
         if self._steps % cfg.mpc_period_steps == 0:
             self.forces = self._solve_mpc(state, command, params, v_cmd_w, height, footholds)
             self.next_forces = self.mpc.next_forces
@@ -121,12 +147,60 @@ class MPCController:
             else:
                 pf = np.array([footholds[leg, 0], footholds[leg, 1],
                                float(self.plane.surface(*footholds[leg])) + go2.FOOT_RADIUS_M])
-                p_des, v_des = swing_reference(self.swing_start[leg], pf, progress[leg], t_swing,
-                                               params.swing_height_m)
+                profile = None
+                if self._edge_s > 0.0 and cfg.swing_clearance_m is not None:
+                    profile = clearance_profile(self.ground_height, self.swing_start[leg], pf,
+                                                foot_radius_m=go2.FOOT_RADIUS_M, margin_m=cfg.swing_clearance_m)
+                p_des, v_des = swing_reference_clear(self.swing_start[leg], pf, progress[leg], t_swing,
+                                                     params.swing_height_m, profile)
+                if self._hold_s > 0.0 and not contact[leg]:     # touch-down is late: keep reaching down
+                    p_des[2] -= cfg.touchdown_reach_mps * self._hold_s
+                    v_des[2] = -cfg.touchdown_reach_mps
                 self.foot_target[leg] = p_des
                 tau[sl] = self._swing_torque(state, leg, p_des, v_des)
-        self.clock.advance(cfg.physics_dt_s)
+        if self._late_touchdown(state, stance):
+            self._hold_s += cfg.physics_dt_s
+        else:
+            self._hold_s = 0.0
+            self.clock.advance(cfg.physics_dt_s)
         return tau
+
+    @property
+    def step_down_active(self) -> bool:
+        """Whether the step-down aids are on (an edge was seen within ``edge_memory_s``)."""
+        return self._edge_s > 0.0
+
+    def _watch_edges(self, state: RobotState, yaw: float) -> None:
+        """Step-down aids (swing clearance, shin-clear footholds, the touch-down hold) are on for ``edge_memory_s`` after the map shows an edge, a rise steeper than
+        ``edge_slope`` within ``edge_lookahead_m`` ahead of a foot; smooth slopes and rough ground, which
+        they would only disturb, keep the plain controller."""
+        cfg = self.cfg
+        self._edge_s = max(0.0, self._edge_s - cfg.mpc_period_steps * cfg.physics_dt_s)
+        if self.ground_height is None:
+            return
+        d = np.array([np.cos(yaw), np.sin(yaw)])
+        ds = np.arange(-0.05, cfg.edge_lookahead_m + 1e-9, 0.025)
+        pts = state.foot_pos[:, None, :2] + ds[None, :, None] * d
+        z = np.asarray(self.ground_height(pts[..., 0], pts[..., 1]), dtype=float)
+        if np.max(np.abs(np.diff(z, axis=1))) > cfg.edge_slope * 0.025:
+            self._edge_s = cfg.edge_memory_s
+
+    def clock_stance_override(self, clock_stance: np.ndarray) -> np.ndarray:
+        """Feet the controller treats as standing although the gait clock has them swinging."""
+        return self._stance_now & ~clock_stance
+
+    def _late_touchdown(self, state: RobotState, stance: np.ndarray) -> bool:
+        """Whether a foot due to touch down at this step is still clearly above the mapped ground."""
+        cfg = self.cfg
+        if (self.ground_height is None or cfg.touchdown_hold_s <= 0 or self._hold_s >= cfg.touchdown_hold_s
+                or self._edge_s <= 0.0):
+            return False
+        landing = ~stance & self.clock.in_stance(cfg.physics_dt_s) & ~state.foot_contact
+        if not landing.any():
+            return False
+        feet = state.foot_pos[landing]
+        ground = np.asarray(self.ground_height(feet[:, 0], feet[:, 1]), dtype=float)
+        return bool(np.any(feet[:, 2] - go2.FOOT_RADIUS_M - ground > 0.015))
 
     # -- pieces ----------------------------------------------------------------------------------
     def _swing_torque(self, state: RobotState, leg: int, p_des: np.ndarray, v_des: np.ndarray) -> np.ndarray:
@@ -168,7 +242,14 @@ class MPCController:
         hip_td += v_cmd_w * t_left[:, None]
         nominal_td = raibert_foothold(hip_td, state.base_lin_vel[:2], v_cmd_w, command.wz,
                                       self.clock.stance_duration_s, height, self.cfg.foothold_gain)
-        if self.ground_height is None or not self.cfg.adapt_footholds:
+        if self.ground_height is None:
+            return nominal_td
+        if self.cfg.shin_clearance and self._edge_s > 0.0:
+            # a swing keeps to the side of an edge it chose in its first third
+            prefer = np.where(self.clock.swing_progress() > 0.33, self._shift_sign, 0.0)
+            nominal_td, sign = shin_clear_footholds(self.ground_height, nominal_td, yaw, prefer=prefer)
+            self._shift_sign = np.where(prefer == 0, sign, self._shift_sign)
+        if not self.cfg.adapt_footholds:
             return nominal_td
         return adapt_footholds(self.ground_height, nominal_td)
 
@@ -195,6 +276,9 @@ class MPCController:
         xref[:, 9:11] = v_cmd_w
         self.mpc.set_ground_normal(self.plane.normal())
         schedule = self.clock.contact_schedule(n, dt)
+        for leg in np.flatnonzero(self.clock_stance_override(schedule[0])):
+            first = int(np.argmax(schedule[:, leg])) if schedule[:, leg].any() else n
+            schedule[:first, leg] = True
         # foot positions over the horizon: stance feet stay, swinging feet land on their footholds
         feet = np.broadcast_to(state.foot_pos, (n, 4, 3)).copy()
         for leg in range(4):

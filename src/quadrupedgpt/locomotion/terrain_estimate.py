@@ -133,3 +133,44 @@ def adapt_footholds(height_fn, footholds: np.ndarray, radius_m: float = 0.06, sp
     score = slope_weight * np.hypot(gx, gy) + distance_weight * np.sum(off ** 2, axis=1)[None, :]
     best = np.argmin(score, axis=1)
     return cand[np.arange(len(footholds)), best]
+
+
+def shin_clear_footholds(height_fn, footholds: np.ndarray, heading_rad: float, calf_cot: float = 1.4,
+                         margin_m: float = 0.0, max_shift_m: float = 0.18, step_m: float = 0.02,
+                         reach_m: float = 0.16, edge_gap_m: float = 0.04,
+                         prefer: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Move footholds (N, 2) along the heading so that the calf clears the ground behind them.
+
+    The Go2's calves slant back and up from the foot (about ``1/calf_cot`` run per unit rise), so a
+    foot placed just past a step down or a crest rests its shin on the edge. A foothold is clear when,
+    at every distance b behind it up to ``reach_m``, the ground is below z_foot + max(calf_cot · b − margin,
+    1 cm),
+    and the ground ``edge_gap_m`` ahead and behind is within 3 cm of its height (not on an edge, not
+    against a riser). The smallest
+    forward or backward shift (steps of ``step_m``, up to ``max_shift_m``) that is clear is taken, or
+    the smallest in the direction ``prefer[i]`` (+1 forward, −1 back, 0 either) where one is clear; a
+    foothold that no shift clears stays where it was. Returns the footholds and the signs of the shifts.
+    """
+    d = np.array([np.cos(heading_rad), np.sin(heading_rad)])
+    shifts = np.arange(step_m, max_shift_m + 1e-9, step_m)
+    shifts = np.concatenate([[0.0], np.ravel(np.column_stack([shifts, -shifts]))])   # 0, +s, -s, ...
+    behind = np.arange(0.02, reach_m + 1e-9, 0.02)
+    cand = footholds[:, None, :] + shifts[None, :, None] * d                          # (N, S, 2)
+    z = np.asarray(height_fn(cand[..., 0], cand[..., 1]), dtype=float)                 # (N, S)
+    pts = cand[..., None, :] - behind[None, None, :, None] * d                         # (N, S, B, 2)
+    zb = np.asarray(height_fn(pts[..., 0], pts[..., 1]), dtype=float)                  # (N, S, B)
+    shin_ok = np.all(zb - z[..., None] <= np.maximum(calf_cot * behind - margin_m, 0.01), axis=-1)
+    ahead = cand + edge_gap_m * d
+    back = cand - edge_gap_m * d
+    za = np.asarray(height_fn(ahead[..., 0], ahead[..., 1]), dtype=float)
+    zk = np.asarray(height_fn(back[..., 0], back[..., 1]), dtype=float)
+    flat = 0.03
+    ok = shin_ok & (np.abs(za - z) <= flat) & (zk >= z - flat)     # not on or against an edge
+    sign = np.sign(shifts)
+    if prefer is not None:
+        pref = np.asarray(prefer)[:, None]
+        same = ok & ((pref == 0) | (sign[None, :] == 0) | (sign[None, :] == pref))
+        ok = np.where(same.any(axis=1, keepdims=True), same, ok)
+    first = np.argmax(ok, axis=1)                                                     # 0 if none
+    first[~ok.any(axis=1)] = 0
+    return cand[np.arange(len(footholds)), first], sign[first]
