@@ -47,7 +47,7 @@ class LSSConfig:
         return asdict(self)
 
 
-def halving_for(control_steps: int, keep: float = 0.1) -> HalvingConfig:
-    """The default schedule scaled to an episode length: 1/5, 1/2 and all of ``control_steps``."""
-    rungs = sorted({max(1, control_steps // 5), max(2, control_steps // 2), control_steps})
+def halving_for(control_steps: int, keep: float = 0.25) -> HalvingConfig:
+    """The default schedule scaled to an episode length: 1/10, 3/10 and all of ``control_steps``."""
+    rungs = sorted({max(1, control_steps // 10), max(2, 3 * control_steps // 10), control_steps})
     return HalvingConfig(rungs=tuple(rungs), keep=keep)

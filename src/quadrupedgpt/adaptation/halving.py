@@ -31,8 +31,10 @@ Objective = Callable[[Sequence[int], int], Sequence[Score]]
 class HalvingConfig:
     """Rung lengths in control steps (increasing; the last is the full episode) and the keep fraction."""
 
-    rungs: tuple[int, ...] = (50, 125, 250)
-    keep: float = 0.1
+    # 25-75-250 keeping a quarter: within 2 points of r_vxy of the full grid's winner on all five
+    # benchmark terrains at 27-31 % of its steps, on the full grids of two controller versions
+    rungs: tuple[int, ...] = (25, 75, 250)
+    keep: float = 0.25
     min_keep: int = 2
 
     def __post_init__(self) -> None:
