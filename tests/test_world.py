@@ -143,3 +143,14 @@ def test_bad_specs_raise_config_errors() -> None:
         RoomSpec((1.0, 1.0), (0.0, 2.0))
     with pytest.raises(ConfigError, match="unknown world"):
         make_world("atlantis")
+
+
+def test_example_world_seeds_move_the_start_but_seed_0_is_the_nominal_one():
+    from quadrupedgpt.world.scenarios import bed_grass_clothes
+
+    assert bed_grass_clothes(0).markers["start"] == (1.0, 3.0, 0.0)
+    starts = [bed_grass_clothes(s).markers["start"] for s in range(1, 11)]
+    assert len(set(starts)) == 10 and starts == [bed_grass_clothes(s).markers["start"] for s in range(1, 11)]
+    for x, y, yaw in starts:
+        assert abs(x - 1.0) <= 0.2 and abs(y - 3.0) <= 0.2 and abs(yaw) <= 0.3
+        assert all(isinstance(v, float) for v in (x, y, yaw))

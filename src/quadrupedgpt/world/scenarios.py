@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 
+import numpy as np
+
 from quadrupedgpt.errors import ConfigError
 from quadrupedgpt.world.build import World
 from quadrupedgpt.world.generate import generated_world
@@ -28,10 +30,22 @@ def stairs_detour(seed: int = 0) -> WorldSpec:
         markers={"start": (1.0, 3.0, 0.0), "goal": (9.0, 3.0)}, seed=seed)
 
 
+def jittered_start(start: tuple[float, float, float], seed: int, xy_m: float = 0.2,
+                   yaw_rad: float = 0.3) -> tuple[float, float, float]:
+    """``start`` moved by up to ``xy_m`` in x and y and turned by up to ``yaw_rad``, drawn from ``seed``;
+    seed 0 keeps it exactly."""
+    if seed == 0:
+        return start
+    dx, dy, dyaw = np.random.default_rng([seed, 7]).uniform(-1.0, 1.0, 3) * (xy_m, xy_m, yaw_rad)
+    return (round(float(start[0] + dx), 3), round(float(start[1] + dy), 3), round(float(start[2] + dyaw), 3))
+
+
 def bed_grass_clothes(seed: int = 0) -> WorldSpec:
     """The example task's room (8 m x 6 m): "squat down, stand up, greet me, then walk through the bed
     and grass, find the blue clothes, and sit next to them". A low bed and a grass patch lie in a row
-    between the start and the blue clothes; red and yellow clothes are distractors."""
+    between the start and the blue clothes; red and yellow clothes are distractors. The seed draws the
+    grass bumps and, for seeds other than 0, moves the robot's start by up to 0.2 m and turns it by up
+    to 0.3 rad, so that seeds approach the bed differently."""
     return WorldSpec(
         "bed_grass_clothes", rooms=(RoomSpec((0.0, 0.0), (8.0, 6.0)),),
         patches=(PatchSpec("grass", (5.5, 3.0), size=(1.8, 2.0, 0.02)),),
@@ -42,7 +56,8 @@ def bed_grass_clothes(seed: int = 0) -> WorldSpec:
                  ObjectSpec("sofa", (2.0, 5.45), colour="grey"),
                  ObjectSpec("table", (4.8, 5.3)), ObjectSpec("chair", (4.8, 4.5), yaw=1.5708),
                  ObjectSpec("plant", (7.5, 0.5)), ObjectSpec("cabinet", (0.5, 0.3))),
-        markers={"start": (1.0, 3.0, 0.0), "goal": (7.1, 3.0), "user": (0.8, 1.6)}, seed=seed)
+        markers={"start": jittered_start((1.0, 3.0, 0.0), seed), "goal": (7.1, 3.0), "user": (0.8, 1.6)},
+        seed=seed)
 
 
 def frontier_wall(seed: int = 0) -> WorldSpec:
