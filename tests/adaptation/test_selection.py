@@ -46,7 +46,7 @@ def synthetic(quality):
     """Score at budget b: the true quality minus a bias that shrinks with b and is 0 at b = 250."""
     calls = []
 
-    def evaluate(indices, steps):
+    def evaluate(indices, steps, early=False):
         calls.append((tuple(indices), steps))
         return [s(quality[i] - 5.0 * ((i * 7) % 5) * (1 / steps - 1 / 250), steps=steps) for i in indices]
     return evaluate, calls

@@ -47,7 +47,9 @@ class LSSConfig:
         return asdict(self)
 
 
-def halving_for(control_steps: int, keep: float = 0.25) -> HalvingConfig:
-    """The default schedule scaled to an episode length: 1/10, 3/10 and all of ``control_steps``."""
-    rungs = sorted({max(1, control_steps // 10), max(2, 3 * control_steps // 10), control_steps})
-    return HalvingConfig(rungs=tuple(rungs), keep=keep)
+def halving_for(control_steps: int, keep: float = 0.2) -> HalvingConfig:
+    """The default schedule scaled to an episode length: 4/25, 2/5 and all of ``control_steps``, early
+    rungs scored from 3/25 of it on."""
+    rungs = sorted({max(1, 4 * control_steps // 25), max(2, 2 * control_steps // 5), control_steps})
+    return HalvingConfig(rungs=tuple(rungs), keep=keep, early_from_step=min(3 * control_steps // 25, rungs[0] - 1)
+                         if len(rungs) > 1 else 0)

@@ -23,19 +23,30 @@ from quadrupedgpt.adaptation.errors import AdaptationError
 from quadrupedgpt.adaptation.selection import Score, select_best, top_k
 from quadrupedgpt.errors import ConfigError
 
-#: evaluate(candidate indices, control steps) -> one Score per index
-Objective = Callable[[Sequence[int], int], Sequence[Score]]
+#: evaluate(candidate indices, control steps, early) -> one Score per index; ``early`` is True on every
+#: rung but the last (see :class:`HalvingConfig`'s ``early_seeds`` and ``early_from_step``)
+Objective = Callable[[Sequence[int], int, bool], Sequence[Score]]
 
 
 @dataclass(frozen=True)
 class HalvingConfig:
-    """Rung lengths in control steps (increasing; the last is the full episode) and the keep fraction."""
+    """Rung lengths in control steps (increasing; the last is the full episode) and the keep fraction.
 
-    # 25-75-250 keeping a quarter: within 2 points of r_vxy of the full grid's winner on all five
-    # benchmark terrains at 27-31 % of its steps, on the full grids of two controller versions
-    rungs: tuple[int, ...] = (25, 75, 250)
-    keep: float = 0.25
+    Early rungs (all but the last) run on the first ``early_seeds`` selection seeds only (None: all) and
+    rank by the r_vxy of steps ``early_from_step`` onwards: the first ~0.6 s are spent accelerating on
+    the start platform and rank candidates against their full-episode r_vxy on slopes and stairs (a
+    rung no longer than ``early_from_step`` scores its last step only). The
+    last rung scores every seed over the whole episode. The defaults (40-100-250 steps, a fifth kept,
+    one seed, from step 30) were priced on three-seed full grids of the downhill slope and the upward
+    stairs: the full grid's winner or within 0.13 points of it at 15-21 % of its steps, where 25-75-250
+    scoring from step 0 on all seeds missed by 13 points (``bench adaptation`` prices schedules).
+    """
+
+    rungs: tuple[int, ...] = (40, 100, 250)
+    keep: float = 0.2
     min_keep: int = 2
+    early_seeds: int | None = 1
+    early_from_step: int = 30
 
     def __post_init__(self) -> None:
         if not self.rungs or any(b <= a for a, b in zip(self.rungs, self.rungs[1:])) or self.rungs[0] < 1:
@@ -44,6 +55,10 @@ class HalvingConfig:
             raise ConfigError(f"halving keep fraction must be in (0, 1), got {self.keep}")
         if self.min_keep < 1:
             raise ConfigError("halving min_keep must be >= 1")
+        if self.early_seeds is not None and self.early_seeds < 1:
+            raise ConfigError(f"halving early_seeds must be >= 1 or None, got {self.early_seeds}")
+        if self.early_from_step < 0:
+            raise ConfigError(f"halving early_from_step must be >= 0, got {self.early_from_step}")
 
     def survivors(self, n: int) -> int:
         """How many of ``n`` candidates go on to the next rung."""
@@ -86,7 +101,7 @@ def successive_halving(n_candidates: int, evaluate: Objective, config: HalvingCo
     for k, steps in enumerate(config.rungs):
         if len(alive) == 1 and k + 1 < len(config.rungs):
             continue                      # a lone candidate only needs the full episode
-        scores = list(evaluate(alive, steps))
+        scores = list(evaluate(alive, steps, k + 1 < len(config.rungs)))
         if len(scores) != len(alive):
             raise AdaptationError(f"objective returned {len(scores)} scores for {len(alive)} candidates")
         rungs.append(Rung(steps, tuple(alive), tuple(scores)))

@@ -82,10 +82,12 @@ def planned_jobs(n_candidates: int, config: LSSConfig) -> int:
     k = len(config.selection_seeds)
     if config.halving is None:
         return n_candidates * k
+    h = config.halving
     total, n = 0, n_candidates
-    for _ in config.halving.rungs:
-        total += n * k
-        n = config.halving.survivors(n)
+    for i, _ in enumerate(h.rungs):
+        early = i + 1 < len(h.rungs)
+        total += n * (min(k, h.early_seeds) if early and h.early_seeds is not None else k)
+        n = h.survivors(n)
     return total
 
 
@@ -101,11 +103,15 @@ def simulate_and_select(terrain: str | Terrain, candidates: Sequence[BehaviorPar
     """Simulation and selection over given candidates (the full grid, or successive halving)."""
     config = config or LSSConfig()
 
-    def evaluate(indices: Sequence[int], steps: int) -> list[Score]:
-        return score_candidates(executor, terrain, [candidates[i] for i in indices], config.selection_seeds,
-                                steps, progress, sim)
-
     halving = config.halving or HalvingConfig(rungs=(config.control_steps,), keep=0.5)
+
+    def evaluate(indices: Sequence[int], steps: int, early: bool = False) -> list[Score]:
+        seeds = config.selection_seeds
+        if early and halving.early_seeds is not None:
+            seeds = seeds[:halving.early_seeds]
+        return score_candidates(executor, terrain, [candidates[i] for i in indices], seeds, steps, progress, sim,
+                                from_step=halving.early_from_step if early else 0)
+
     return successive_halving(len(candidates), evaluate, halving, config.tie_tol)
 
 

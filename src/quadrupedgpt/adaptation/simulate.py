@@ -50,19 +50,27 @@ def simulate(job: SimJob) -> SimOutcome:
                       tuple(float(x) for x in r.per_step[:, 0]))
 
 
-def outcomes_to_score(outcomes: Sequence[SimOutcome]) -> Score:
-    return Score.mean_of([o.metrics for o in outcomes], sum(o.fell for o in outcomes),
-                         sum(o.steps for o in outcomes))
+def outcomes_to_score(outcomes: Sequence[SimOutcome], from_step: int = 0, control_steps: int = 0) -> Score:
+    """The mean over episodes; with ``from_step`` > 0, r_vxy is that of steps ``from_step`` ..
+    ``control_steps`` - 1 only (a step after a fall earns nothing; an outcome without per-step rewards
+    keeps its whole-episode r_vxy)."""
+    metrics = [o.metrics for o in outcomes]
+    if from_step > 0 and control_steps > 1:
+        w = min(from_step, control_steps - 1)
+        metrics = [{**o.metrics, "r_vxy": float(sum(o.r_vxy_per_step[w:control_steps]) / (control_steps - w) * 100)}
+                   if o.r_vxy_per_step or o.steps == 0 else o.metrics for o in outcomes]
+    return Score.mean_of(metrics, sum(o.fell for o in outcomes), sum(o.steps for o in outcomes))
 
 
 def score_candidates(executor: Executor, terrain: str | Terrain, candidates: Sequence[BehaviorParams],
                      seeds: Sequence[int], control_steps: int, progress: Progress | None = None,
-                     sim: Callable[[SimJob], SimOutcome] = simulate) -> list[Score]:
-    """One :class:`Score` per candidate: its mean over ``seeds`` of ``control_steps``-step episodes."""
+                     sim: Callable[[SimJob], SimOutcome] = simulate, from_step: int = 0) -> list[Score]:
+    """One :class:`Score` per candidate: its mean over ``seeds`` of ``control_steps``-step episodes
+    (r_vxy from step ``from_step`` on, see :func:`outcomes_to_score`)."""
     jobs = [SimJob(terrain, p, s, control_steps) for p in candidates for s in seeds]
     outcomes = executor.map(sim, jobs, progress)
     k = len(seeds)
-    return [outcomes_to_score(outcomes[i * k:(i + 1) * k]) for i in range(len(candidates))]
+    return [outcomes_to_score(outcomes[i * k:(i + 1) * k], from_step, control_steps) for i in range(len(candidates))]
 
 
 def mean_metrics(scores: Sequence[Score]) -> dict[str, float]:

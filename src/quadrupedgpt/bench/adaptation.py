@@ -89,7 +89,8 @@ def bench_terrain(terrain: str, args: argparse.Namespace, reasoner, executor, co
         decisions["full_grid"], per_step, steps = full_grid(terrain, reasoner, executor, config, description,
                                                             loc, bar.update)
         mine = (config.halving.rungs, config.halving.keep)
-        sweep_rows = sweep(per_step, steps, SCHEDULES if mine in SCHEDULES else (*SCHEDULES, mine))
+        sweep_rows = sweep(per_step, steps, SCHEDULES if mine in SCHEDULES else (*SCHEDULES, mine),
+                           early_seeds=config.halving.early_seeds, early_from_step=config.halving.early_from_step)
         correlation = rank_correlation(per_step)
     # every method's parameter sets, evaluated together on the fresh seeds
     sets: dict[str, list] = {}

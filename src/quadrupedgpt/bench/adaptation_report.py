@@ -83,7 +83,8 @@ def _sweep(results: list[Result]) -> list[str]:
         return []
     schedules = [(tuple(s["rungs"]), s["keep"]) for s in rows[0]["sweep"]]
     lines = ["", ("Halving schedules priced on each full grid (r_vxy below the full grid's winner / steps as a "
-                  "share of the full grid's):"), "",
+                  "share of the full grid's; early rungs as configured: their seeds and the step their r_vxy "
+                  "counts from):"), "",
              "| rungs, keep | " + " | ".join(r["terrain"] for r in rows) + " |",
              "|---|" + "---|" * len(rows)]
     for k, (rungs, keep) in enumerate(schedules):
@@ -116,7 +117,10 @@ def markdown(results: list[Result], meta: dict[str, Any], plot_name: str) -> str
     sel = "; ".join(f"{r['terrain']} {', '.join(map(str, r.get('selection_seeds', cfg['selection_seeds'])))}"
                     for r in results)
     ev = results[0]["eval_seeds"] if results else [0]
-    schedule = f"rungs {'-'.join(map(str, halving['rungs']))} steps, keep {halving['keep']:g}" if halving else "off"
+    schedule = (f"rungs {'-'.join(map(str, halving['rungs']))} steps, keep {halving['keep']:g}"
+                + (f", early rungs on {halving['early_seeds']} seed(s)" if halving.get('early_seeds') else "")
+                + (f" scored from step {halving['early_from_step']}" if halving.get('early_from_step') else "")
+                if halving else "off")
     lines = [f"# Adaptation benchmark ({meta['backend']} reasoner)", "", f"Command: `{meta['command']}`", "",
              (f"Code fingerprint (locomotion, robot, terrain, adaptation sources): "
               f"`{meta.get('code_fingerprint', '?')}`."), "",

@@ -26,7 +26,8 @@ from quadrupedgpt.reasoning import RangeLocation, Reasoner
 #: (rungs, keep) schedules priced by :func:`sweep`
 SCHEDULES: tuple[tuple[tuple[int, ...], float], ...] = (
     ((25, 250), 0.25), ((50, 250), 0.1), ((50, 125, 250), 0.1), ((50, 125, 250), 0.25),
-    ((25, 75, 250), 0.25), ((15, 50, 250), 1 / 3), ((15, 50, 125, 250), 1 / 3), ((100, 250), 0.1))
+    ((25, 75, 250), 0.25), ((15, 50, 250), 1 / 3), ((15, 50, 125, 250), 1 / 3), ((100, 250), 0.1),
+    ((40, 100, 250), 0.2), ((40, 100, 250), 0.15), ((75, 250), 0.1))
 
 
 def full_grid(terrain: str, reasoner: Reasoner, executor: Executor, config: LSSConfig, description: str,
@@ -54,14 +55,17 @@ def full_grid(terrain: str, reasoner: Reasoner, executor: Executor, config: LSSC
     return decision, per_step, steps
 
 
-def _prefix_score(per_step: np.ndarray, b: int) -> np.ndarray:
-    return per_step[:, :, :b].sum(axis=2).mean(axis=1) / b * 100.0
+def _prefix_score(per_step: np.ndarray, b: int, from_step: int = 0) -> np.ndarray:
+    w = min(from_step, b - 1)
+    return per_step[:, :, w:b].sum(axis=2).mean(axis=1) / (b - w) * 100.0
 
 
 def sweep(per_step: np.ndarray, steps: np.ndarray,
-          schedules: Sequence[tuple[tuple[int, ...], float]] = SCHEDULES, min_keep: int = 2) -> list[dict[str, Any]]:
-    """Price each schedule on the full grid's episodes (see the module docstring)."""
-    n_cand, _, horizon = per_step.shape
+          schedules: Sequence[tuple[tuple[int, ...], float]] = SCHEDULES, min_keep: int = 2,
+          early_seeds: int | None = None, early_from_step: int = 0) -> list[dict[str, Any]]:
+    """Price each schedule on the full grid's episodes (see the module docstring); early rungs use the
+    first ``early_seeds`` seeds and r_vxy from ``early_from_step`` on, as :class:`HalvingConfig`."""
+    n_cand, k, horizon = per_step.shape
     full = _prefix_score(per_step, horizon)
     best = float(full.max())
     total = int(steps.sum())
@@ -72,10 +76,12 @@ def sweep(per_step: np.ndarray, steps: np.ndarray,
         alive = np.arange(n_cand)
         cost = 0
         for i, b in enumerate(rungs):
-            cost += int(np.minimum(steps[alive], b).sum())
-            score = _prefix_score(per_step[alive], b)
+            early = i + 1 < len(rungs)
+            ks = min(k, early_seeds) if early and early_seeds is not None else k
+            cost += int(np.minimum(steps[alive, :ks], b).sum())
+            score = _prefix_score(per_step[alive][:, :ks], b, early_from_step if early else 0)
             order = alive[np.argsort(-score, kind="stable")]
-            if i + 1 < len(rungs):
+            if early:
                 alive = np.sort(order[:min(len(alive), max(min_keep, math.ceil(keep * len(alive))))])
         winner = int(order[0])
         rows.append({"rungs": list(rungs), "keep": round(keep, 3), "winner": winner,
