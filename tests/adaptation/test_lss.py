@@ -104,3 +104,19 @@ def test_scene_bridge_runs_lss_on_the_matched_terrain():
     assert match.terrain == "upward_stairs" and d.terrain == "upward_stairs"
     assert d.description.startswith("a concrete staircase")
     assert d.levels["swing_height_m"] == "high" and d.levels["body_height_m"] == "high"
+
+
+def test_robust_selection_runs_early_rungs_on_the_first_seed_only():
+    jobs = []
+
+    def recording(job: SimJob) -> SimOutcome:
+        jobs.append((job.control_steps, job.seed))
+        return fake_sim(job)
+
+    cfg = LSSConfig(control_steps=100, selection_seeds=(0, 1, 2),
+                    halving=HalvingConfig(rungs=(10, 40, 100), keep=0.2, early_seeds=1, early_from_step=5))
+    d = run_lss("upward_stairs", make_reasoner(), SERIAL, cfg, sim=recording)
+    # 163 candidates on seed 0 for 10 steps, ceil(0.2 * 163) = 33 on seed 0 for 40, 7 on all three for 100
+    assert sorted(set(jobs)) == [(10, 0), (40, 0), (100, 0), (100, 1), (100, 2)]
+    assert [jobs.count((10, 0)), jobs.count((40, 0)), jobs.count((100, 1))] == [163, 33, 7]
+    assert d.winner == {**TARGET, "gait": "trot"} and d.rungs[-1]["candidates"] == 7

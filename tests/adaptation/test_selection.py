@@ -77,3 +77,31 @@ def test_halving_config_is_checked():
     with pytest.raises(ConfigError):
         HalvingConfig(keep=1.5)
     assert HalvingConfig(keep=0.25, min_keep=2).survivors(3) == 2
+
+
+def test_early_rungs_use_the_first_seeds_and_score_past_the_start():
+    import numpy as np
+
+    from quadrupedgpt.adaptation.simulate import SimOutcome, outcomes_to_score
+    from quadrupedgpt.bench.adaptation_sweep import sweep
+
+    # r_vxy from step 2 of a 4-step episode: (0.5 + 1.0) / 2 = 75 %; without per-step data: as it was
+    o = SimOutcome({"r_vxy": 50.0, "r_wz": 1.0, "r_cv": 1.0, "r_cf": 1.0}, 4, False, None, (0.0, 0.5, 0.5, 1.0))
+    assert outcomes_to_score([o], from_step=2, control_steps=4).metrics["r_vxy"] == pytest.approx(75.0)
+    assert outcomes_to_score([o]).metrics["r_vxy"] == 50.0
+    bare = SimOutcome({"r_vxy": 50.0, "r_wz": 1.0, "r_cv": 1.0, "r_cf": 1.0}, 4, False, None, ())
+    assert outcomes_to_score([bare], from_step=2, control_steps=4).metrics["r_vxy"] == 50.0
+    # a grid where the first 10 steps rank candidates in reverse (a brisk start, a worse episode):
+    # scored from step 0 the 20-step rung drops the best candidate, from step 10 it keeps it
+    n, k, horizon = 10, 2, 100
+    per_step = np.zeros((n, k, horizon))
+    for c in range(n):
+        per_step[c, :, :10] = 1.0 - c / n          # candidate 0 starts briskest
+        per_step[c, :, 10:] = 0.5 + 0.04 * c       # candidate 9 is the best over the episode
+    steps = np.full((n, k), horizon)
+    plain, = sweep(per_step, steps, (((20, 100), 0.2),))
+    late, = sweep(per_step, steps, (((20, 100), 0.2),), early_seeds=1, early_from_step=10)
+    assert plain["winner"] != 9 and plain["gap"] > 0
+    assert late["winner"] == 9 and late["gap"] == 0.0
+    # cost: 10 candidates x 1 seed x 20 steps, then 2 survivors x 2 seeds x 100 steps, of 10 x 2 x 100
+    assert late["steps"] == 10 * 20 + 2 * 2 * 100 and late["fraction"] == pytest.approx(600 / 2000)

@@ -38,7 +38,7 @@ class HalvingConfig:
     rung no longer than ``early_from_step`` scores its last step only). The
     last rung scores every seed over the whole episode. The defaults (40-100-250 steps, a fifth kept,
     one seed, from step 30) were priced on three-seed full grids of the downhill slope and the upward
-    stairs: the full grid's winner or within 0.13 points of it at 15-21 % of its steps, where 25-75-250
+    stairs: within 0.13 points of the full grid's winner at 13-14 % of its steps, where 25-75-250
     scoring from step 0 on all seeds missed by 13 points (``bench adaptation`` prices schedules).
     """
 
