@@ -55,13 +55,15 @@ class MPCControllerConfig:
     terrain_pitch_gain: float = 1.0
     terrain_roll_gain: float = 0.0
     adapt_footholds: bool = False     # with an elevation map: step on the flattest spot nearby (opt-in)
-    swing_clearance_m: float | None = 0.03   # with an elevation map: swing feet clear edges by this much
-    # with an elevation map: a foot due to touch down that is still above the ground holds the gait
-    # clock (up to this long) while it keeps reaching down at touchdown_reach_mps
-    shin_clearance: bool = True       # with an elevation map: no foothold that rests a shin on an edge
+    # step-down aids (with an elevation map, on for edge_memory_s after a rise steeper than edge_slope
+    # within edge_lookahead_m ahead of a foot)
     edge_slope: float = 1.5
     edge_lookahead_m: float = 0.3
     edge_memory_s: float = 0.6
+    swing_clearance_m: float | None = 0.03   # swing feet clear the map's edges by this much
+    shin_clearance: bool = True       # no foothold that rests a shin on an edge
+    # a foot due to touch down that is still above the map holds the gait clock (up to this long)
+    # while it keeps reaching down at touchdown_reach_mps
     touchdown_hold_s: float = 0.15
     touchdown_reach_mps: float = 1.0
 
@@ -124,12 +126,12 @@ class MPCController:
         yaw = float(state.rpy[2])
         c, s = np.cos(yaw), np.sin(yaw)
         v_cmd_w = np.array([c * command.vx - s * command.vy, s * command.vx + c * command.vy])
-        if self._steps % cfg.mpc_period_steps == 0:
+        solve = self._steps % cfg.mpc_period_steps == 0
+        if solve:
             self._watch_edges(state, yaw)
         footholds = self._footholds(state, command, params, v_cmd_w, height, yaw)
-        self._stance_now = stance
-        if self._steps % cfg.mpc_period_steps == 0:
-            self.forces = self._solve_mpc(state, command, params, v_cmd_w, height, footholds)
+        if solve:
+            self.forces = self._solve_mpc(state, command, params, v_cmd_w, height, footholds, stance)
             self.next_forces = self.mpc.next_forces
             self.solved_stance = stance.copy()
         self._steps += 1
@@ -148,7 +150,7 @@ class MPCController:
                 pf = np.array([footholds[leg, 0], footholds[leg, 1],
                                float(self.plane.surface(*footholds[leg])) + go2.FOOT_RADIUS_M])
                 profile = None
-                if self._edge_s > 0.0 and cfg.swing_clearance_m is not None:
+                if self.step_down_active and cfg.swing_clearance_m is not None:
                     profile = clearance_profile(self.ground_height, self.swing_start[leg], pf,
                                                 foot_radius_m=go2.FOOT_RADIUS_M, margin_m=cfg.swing_clearance_m)
                 p_des, v_des = swing_reference_clear(self.swing_start[leg], pf, progress[leg], t_swing,
@@ -171,9 +173,10 @@ class MPCController:
         return self._edge_s > 0.0
 
     def _watch_edges(self, state: RobotState, yaw: float) -> None:
-        """Step-down aids (swing clearance, shin-clear footholds, the touch-down hold) are on for ``edge_memory_s`` after the map shows an edge, a rise steeper than
-        ``edge_slope`` within ``edge_lookahead_m`` ahead of a foot; smooth slopes and rough ground, which
-        they would only disturb, keep the plain controller."""
+        """Step-down aids (swing clearance, shin-clear footholds, the touch-down hold) are on for
+        ``edge_memory_s`` after the map shows an edge, a rise steeper than ``edge_slope`` within
+        ``edge_lookahead_m`` ahead of a foot; smooth slopes and rough ground, which they would only
+        disturb, keep the plain controller."""
         cfg = self.cfg
         self._edge_s = max(0.0, self._edge_s - cfg.mpc_period_steps * cfg.physics_dt_s)
         if self.ground_height is None:
@@ -185,15 +188,11 @@ class MPCController:
         if np.max(np.abs(np.diff(z, axis=1))) > cfg.edge_slope * 0.025:
             self._edge_s = cfg.edge_memory_s
 
-    def clock_stance_override(self, clock_stance: np.ndarray) -> np.ndarray:
-        """Feet the controller treats as standing although the gait clock has them swinging."""
-        return self._stance_now & ~clock_stance
-
     def _late_touchdown(self, state: RobotState, stance: np.ndarray) -> bool:
         """Whether a foot due to touch down at this step is still clearly above the mapped ground."""
         cfg = self.cfg
         if (self.ground_height is None or cfg.touchdown_hold_s <= 0 or self._hold_s >= cfg.touchdown_hold_s
-                or self._edge_s <= 0.0):
+                or not self.step_down_active):
             return False
         landing = ~stance & self.clock.in_stance(cfg.physics_dt_s) & ~state.foot_contact
         if not landing.any():
@@ -244,7 +243,7 @@ class MPCController:
                                       self.clock.stance_duration_s, height, self.cfg.foothold_gain)
         if self.ground_height is None:
             return nominal_td
-        if self.cfg.shin_clearance and self._edge_s > 0.0:
+        if self.cfg.shin_clearance and self.step_down_active:
             # a swing keeps to the side of an edge it chose in its first third
             prefer = np.where(self.clock.swing_progress() > 0.33, self._shift_sign, 0.0)
             nominal_td, sign = shin_clear_footholds(self.ground_height, nominal_td, yaw, prefer=prefer)
@@ -254,7 +253,7 @@ class MPCController:
         return adapt_footholds(self.ground_height, nominal_td)
 
     def _solve_mpc(self, state: RobotState, command: VelocityCommand, params: BehaviorParams,
-                   v_cmd_w: np.ndarray, height: float, footholds: np.ndarray) -> np.ndarray:
+                   v_cmd_w: np.ndarray, height: float, footholds: np.ndarray, stance: np.ndarray) -> np.ndarray:
         mcfg = self.cfg.mpc
         n, dt = mcfg.horizon, mcfg.dt_s
         R = state.base_rot
@@ -276,7 +275,8 @@ class MPCController:
         xref[:, 9:11] = v_cmd_w
         self.mpc.set_ground_normal(self.plane.normal())
         schedule = self.clock.contact_schedule(n, dt)
-        for leg in np.flatnonzero(self.clock_stance_override(schedule[0])):
+        # feet that stand although the clock has them swinging (landed during a touch-down hold)
+        for leg in np.flatnonzero(stance & ~schedule[0]):
             first = int(np.argmax(schedule[:, leg])) if schedule[:, leg].any() else n
             schedule[:first, leg] = True
         # foot positions over the horizon: stance feet stay, swinging feet land on their footholds
