@@ -28,6 +28,11 @@ from quadrupedgpt.errors import ConfigError
 Objective = Callable[[Sequence[int], int, bool], Sequence[Score]]
 
 
+def seeds_used(early_seeds: int | None, early: bool, n_seeds: int) -> int:
+    """Selection seeds of ``n_seeds`` that a rung runs on: ``early_seeds`` on early rungs (None: all)."""
+    return min(n_seeds, early_seeds) if early and early_seeds is not None else n_seeds
+
+
 @dataclass(frozen=True)
 class HalvingConfig:
     """Rung lengths in control steps (increasing; the last is the full episode) and the keep fraction.
@@ -59,6 +64,10 @@ class HalvingConfig:
             raise ConfigError(f"halving early_seeds must be >= 1 or None, got {self.early_seeds}")
         if self.early_from_step < 0:
             raise ConfigError(f"halving early_from_step must be >= 0, got {self.early_from_step}")
+
+    def seeds_used(self, early: bool, n_seeds: int) -> int:
+        """How many of ``n_seeds`` selection seeds a rung runs on (``early``: not the last rung)."""
+        return seeds_used(self.early_seeds, early, n_seeds)
 
     def survivors(self, n: int) -> int:
         """How many of ``n`` candidates go on to the next rung."""

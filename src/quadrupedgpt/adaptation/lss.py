@@ -85,8 +85,7 @@ def planned_jobs(n_candidates: int, config: LSSConfig) -> int:
     h = config.halving
     total, n = 0, n_candidates
     for i, _ in enumerate(h.rungs):
-        early = i + 1 < len(h.rungs)
-        total += n * (min(k, h.early_seeds) if early and h.early_seeds is not None else k)
+        total += n * h.seeds_used(i + 1 < len(h.rungs), k)
         n = h.survivors(n)
     return total
 
@@ -106,9 +105,7 @@ def simulate_and_select(terrain: str | Terrain, candidates: Sequence[BehaviorPar
     halving = config.halving or HalvingConfig(rungs=(config.control_steps,), keep=0.5)
 
     def evaluate(indices: Sequence[int], steps: int, early: bool = False) -> list[Score]:
-        seeds = config.selection_seeds
-        if early and halving.early_seeds is not None:
-            seeds = seeds[:halving.early_seeds]
+        seeds = config.selection_seeds[:halving.seeds_used(early, len(config.selection_seeds))]
         return score_candidates(executor, terrain, [candidates[i] for i in indices], seeds, steps, progress, sim,
                                 from_step=halving.early_from_step if early else 0)
 

@@ -18,6 +18,7 @@ import numpy as np
 
 from quadrupedgpt.adaptation.config import LSSConfig
 from quadrupedgpt.adaptation.executors import Executor, ExecutorConfig, Progress, make_executor
+from quadrupedgpt.adaptation.halving import seeds_used
 from quadrupedgpt.adaptation.lss import LSSDecision, run_lss
 from quadrupedgpt.adaptation.sampling import candidate_grid, with_centre
 from quadrupedgpt.adaptation.simulate import SimJob, SimOutcome, simulate
@@ -77,7 +78,7 @@ def sweep(per_step: np.ndarray, steps: np.ndarray,
         cost = 0
         for i, b in enumerate(rungs):
             early = i + 1 < len(rungs)
-            ks = min(k, early_seeds) if early and early_seeds is not None else k
+            ks = seeds_used(early_seeds, early, k)
             cost += int(np.minimum(steps[alive, :ks], b).sum())
             score = _prefix_score(per_step[alive][:, :ks], b, early_from_step if early else 0)
             order = alive[np.argsort(-score, kind="stable")]
