@@ -135,8 +135,8 @@ def test_bad_input_is_a_clear_error():
 
 
 def test_a_fall_ends_the_episode_cleanly():
-    # a trot at the lowest frequency with the feet barely lifted stumbles on 0.2 m random ground
-    r = run_episode("uneven_ground", BehaviorParams(swing_height_m=0.03, step_freq_hz=1.5), seed=0,
+    # a trot at the lowest frequency with the feet barely lifted tumbles down the 0.4 slope at 1 m/s
+    r = run_episode("downhill_slope", BehaviorParams(swing_height_m=0.03, step_freq_hz=1.5), seed=1,
                     config=EpisodeConfig(control_steps=100))
     assert r.fell and r.fall_reason
     assert r.steps < 100 and r.per_step.shape == (r.steps, 4)

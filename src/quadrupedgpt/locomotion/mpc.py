@@ -8,9 +8,10 @@ inputs u_k = ground reaction forces of the four feet (R¹²). With the yaw-only 
 discretised by forward Euler with step Δt over a horizon of N steps, the trajectory is affine in the
 stacked forces, X = A_qp x₀ + B_qp U + D_qp, and the QP
 
-    min_U (X − X_ref)ᵀ L (X − X_ref) + α‖U‖²   s.t. |f_x|, |f_y| ≤ μ f_z,  f_min ≤ f_z ≤ f_max
+    min_U (X − X_ref)ᵀ L (X − X_ref) + α‖U‖²   s.t. |f·t₁|, |f·t₂| ≤ μ f·n,  f_min ≤ f_z ≤ f_max
 
-is solved with proxsuite's dense solver. Forces of feet planned to swing are removed from the problem.
+(a friction pyramid about the ground normal n under each foot, with tangents t₁, t₂) is solved with
+proxsuite's dense solver. Forces of feet planned to swing are removed from the problem.
 """
 
 from __future__ import annotations
@@ -47,6 +48,17 @@ class SRBModel:
     inertia_body: np.ndarray = field(default_factory=lambda: np.diag([0.07, 0.26, 0.28]))
 
 
+def friction_pyramid(normals: np.ndarray, mu: float) -> np.ndarray:
+    """(K, 4, 3) rows t₁ − μn, −t₁ − μn, t₂ − μn, −t₂ − μn (a force f is inside when rows @ f ≤ 0) for
+    K unit normals (K, 3); t₁ lies in the plane of the normal and the world x axis."""
+    n = np.asarray(normals, dtype=float)
+    t1 = np.cross(np.array([0.0, 1.0, 0.0]), n)
+    t1 /= np.linalg.norm(t1, axis=-1, keepdims=True)
+    t2 = np.cross(n, t1)
+    m = mu * n
+    return np.stack([t1 - m, -t1 - m, t2 - m, -t2 - m], axis=-2)
+
+
 class ConvexMPC:
     """Solves the ground reaction forces for the current step. Stateless between calls except for
     cached constant matrices."""
@@ -73,11 +85,7 @@ class ConvexMPC:
             return
         self._normal = np.array(normal, dtype=float)
         n = np.asarray(normal, dtype=float) / np.linalg.norm(normal)
-        t1 = np.cross([0.0, 1.0, 0.0], n)
-        t1 /= np.linalg.norm(t1)
-        t2 = np.cross(n, t1)
-        mu = self.cfg.mu
-        self._fric = np.array([t1 - mu * n, -t1 - mu * n, t2 - mu * n, -t2 - mu * n])
+        self._fric = friction_pyramid(n[None], self.cfg.mu)[0]
         # block-diagonal rows for every (step, foot) pair of the horizon; a solve uses the top-left part
         self._C = np.kron(np.eye(4 * self.cfg.horizon), self._fric)
 
@@ -102,12 +110,13 @@ class ConvexMPC:
         return A, B.reshape(n, 12, 12)
 
     def solve(self, x0: np.ndarray, x_ref: np.ndarray, r_feet: np.ndarray,
-              contact: np.ndarray) -> np.ndarray:
+              contact: np.ndarray, normals: np.ndarray | None = None) -> np.ndarray:
         """Forces (4, 3) in the world frame to apply now.
 
         x0: (12,) current state; x_ref: (N, 12) reference for steps 1..N; r_feet: (N, 4, 3) foot
         positions relative to the CoM at each step (or (4, 3) held over the horizon); contact: (N, 4)
-        planned stance of each foot at each step.
+        planned stance of each foot at each step; normals: (N, 4, 3) or (4, 3) unit ground normals under
+        each foot for its friction pyramid (None: the one normal of :meth:`set_ground_normal`).
         """
         cfg = self.cfg
         n = cfg.horizon
@@ -138,7 +147,13 @@ class ConvexMPC:
         BtL = Bqp.T * self._Q
         H = 2e3 * (BtL @ Bqp + cfg.force_weight * np.eye(nv))   # scaled by 1e3 for the solver
         g = 2e3 * BtL @ err
-        C = self._C[: 4 * len(cols), : 3 * len(cols)]
+        if normals is None:
+            C = self._C[: 4 * len(cols), : 3 * len(cols)]
+        else:
+            pyramids = friction_pyramid(np.broadcast_to(normals, (n, 4, 3))[steps, feet], cfg.mu)
+            C = np.zeros((4 * len(cols), nv))
+            rows = np.arange(4 * len(cols)).reshape(-1, 4)
+            C[rows[:, :, None], (3 * np.arange(len(cols)))[:, None, None] + np.arange(3)] = pyramids
         lo = np.tile([-cfg.mu * cfg.f_max_n, -cfg.mu * cfg.f_max_n, cfg.f_min_n], len(cols))
         hi = np.tile([cfg.mu * cfg.f_max_n, cfg.mu * cfg.f_max_n, cfg.f_max_n], len(cols))
         qp = proxsuite.proxqp.dense.QP(nv, 0, C.shape[0], True)

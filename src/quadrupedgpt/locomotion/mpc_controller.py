@@ -4,7 +4,9 @@ Per physics step (200 Hz):
   * the gait clock (frequency f, gait offsets θ) says which feet stand and which swing;
   * every ``mpc_period_steps`` the convex MPC (:mod:`.mpc`) plans ground reaction forces that track the
     commanded base velocity, the body height h_z above the estimated ground plane and the body pitch φ
-    (relative to that plane; positive is nose down);
+    (relative to that plane; positive is nose down); with an elevation map each foot's force keeps to
+    the friction pyramid about the map's normal under that foot (:func:`map_normals`), so that a foot
+    on a steep face of rough ground is not pushed down it;
   * stance legs apply τ = −Jᵀ f; swing legs follow the swing trajectory (apex h_f) towards a Raibert
     foothold placed at the stance width s_y with Cartesian PD, τ = Jᵀ (K_p e + K_d ė).
 
@@ -55,6 +57,12 @@ class MPCControllerConfig:
     terrain_pitch_gain: float = 1.0
     terrain_roll_gain: float = 0.0
     adapt_footholds: bool = False     # with an elevation map: step on the flattest spot nearby (opt-in)
+    # with an elevation map: each foot's friction pyramid follows the map's slope under it (over
+    # +-local_normal_m, see map_normals), not the body's ground plane; None: the plane for every foot.
+    # Where the map under a foot is flatter than the plane by more than tread_margin (in rise over run:
+    # a stair tread, the top of a drop) the plane's pyramid stays, which walked stairs better.
+    local_normal_m: float | None = 0.03
+    tread_margin: float = 0.1
     # step-down aids (with an elevation map, on for edge_memory_s after a rise steeper than edge_slope
     # within edge_lookahead_m ahead of a foot)
     edge_slope: float = 1.5
@@ -286,4 +294,34 @@ class MPCController:
             landed = np.cumsum(~schedule[:, leg]) > 0 if schedule[0, leg] else np.ones(n, bool)
             feet[landed & schedule[:, leg], leg] = td
         r_feet = feet - xref[:, None, 3:6]
-        return self.mpc.solve(x0, xref, r_feet, schedule)
+        normals = None
+        if self.ground_height is not None and self.cfg.local_normal_m is not None:
+            normals = map_normals(self.ground_height, feet[..., :2], self.cfg.local_normal_m)
+            plane_n = self.plane.normal()
+            # a foot on a tread under a tilted body plane (stairs, the top of a drop) keeps the plane's
+            slope = np.hypot(normals[..., 0], normals[..., 1]) / normals[..., 2]
+            tread = slope < np.hypot(plane_n[0], plane_n[1]) / plane_n[2] - self.cfg.tread_margin
+            normals = np.where(tread[..., None], plane_n, normals)
+        return self.mpc.solve(x0, xref, r_feet, schedule, normals)
+
+
+def map_normals(height_fn, xy: np.ndarray, half_span_m: float) -> np.ndarray:
+    """Unit normals (..., 3) of the elevation map at points ``xy`` (..., 2) (one vectorised call of
+    ``height_fn``).
+
+    Along each axis the slope is the one-sided difference over ``half_span_m`` (ahead or behind) of the
+    smaller magnitude, or zero where the two differ in sign (minmod): on a smooth slope that is its
+    slope, next to a step edge the tread's (a foot there stands on the tread, not on the riser), on a
+    crest or in a crease zero."""
+    e = half_span_m
+    offsets = np.array([[0.0, 0.0], [e, 0.0], [-e, 0.0], [0.0, e], [0.0, -e]])
+    pts = xy[None] + offsets.reshape((5,) + (1,) * (xy.ndim - 1) + (2,))
+    z = np.asarray(height_fn(pts[..., 0], pts[..., 1]), dtype=float)
+
+    def minmod(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return np.where(a * b > 0, np.sign(a) * np.minimum(np.abs(a), np.abs(b)), 0.0)
+
+    gx = minmod(z[1] - z[0], z[0] - z[2]) / e
+    gy = minmod(z[3] - z[0], z[0] - z[4]) / e
+    n = np.stack([-gx, -gy, np.ones_like(gx)], axis=-1)
+    return n / np.linalg.norm(n, axis=-1, keepdims=True)

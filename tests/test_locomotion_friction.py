@@ -1,0 +1,89 @@
+"""Per-foot friction pyramids: the map's normal under each foot, the convex MPC keeping every foot's
+force inside the pyramid about that normal, and the Go2 on uneven ground in MuJoCo."""
+
+import numpy as np
+import pytest
+
+from quadrupedgpt.behavior import BehaviorParams
+from quadrupedgpt.locomotion.episode import EpisodeConfig, run_episode
+from quadrupedgpt.locomotion.mpc import ConvexMPC, MPCConfig, SRBModel, friction_pyramid
+from quadrupedgpt.locomotion.mpc_controller import MPCController, MPCControllerConfig, map_normals
+from quadrupedgpt.robot import go2
+from quadrupedgpt.terrain import get_terrain
+
+
+def test_pyramid_contains_the_normal_and_excludes_forces_past_the_friction_angle():
+    mu = 0.6
+    for n in ([0.0, 0.0, 1.0], [-np.sin(0.7), 0.0, np.cos(0.7)], [0.3, -0.4, 0.866]):
+        n = np.asarray(n) / np.linalg.norm(n)
+        rows = friction_pyramid(n[None], mu)[0]
+        assert np.all(rows @ n < 0)
+        t1 = np.cross([0.0, 1.0, 0.0], n)
+        t1 /= np.linalg.norm(t1)
+        t2 = np.cross(n, t1)
+        for t in (t1, -t1, t2, -t2):
+            assert np.max(rows @ (n + 0.99 * mu * t)) < 0     # just inside a face
+            assert np.max(rows @ (n + 1.01 * mu * t)) > 0     # just outside it
+    # the vertical normal gives |f_x| <= mu f_z, |f_y| <= mu f_z
+    flat = friction_pyramid(np.array([[0.0, 0.0, 1.0]]), mu)[0]
+    assert np.allclose(flat, [[1, 0, -mu], [-1, 0, -mu], [0, 1, -mu], [0, -1, -mu]])
+
+
+def test_map_normals_of_a_plane_and_of_a_ridge():
+    plane = lambda x, y: 0.5 * np.asarray(x) - 0.25 * np.asarray(y) + 1.0
+    xy = np.array([[[0.2, 0.1], [1.0, -2.0]], [[-3.0, 0.5], [0.0, 0.0]]])
+    n = map_normals(plane, xy, 0.03)
+    assert n.shape == (2, 2, 3)
+    assert np.allclose(n, np.array([-0.5, 0.25, 1.0]) / np.linalg.norm([-0.5, 0.25, 1.0]))
+    # on the crest of a symmetric ridge the two sides cancel: the normal is vertical
+    ridge = lambda x, y: -np.abs(np.asarray(x)) + 0.0 * np.asarray(y)
+    assert np.allclose(map_normals(ridge, np.array([[0.0, 0.3]]), 0.03), [[0.0, 0.0, 1.0]])
+    # on its flank, 10 cm from the crest, the slope is -1
+    assert np.allclose(map_normals(ridge, np.array([[0.1, 0.0]]), 0.03),
+                       [[1.0, 0.0, 1.0] / np.sqrt(2.0)])
+    # 2 cm from a 0.2 m step edge, on either side, a foot stands on a level tread (central
+    # differences would see a slope of 0.2 / 0.06)
+    step = lambda x, y: np.where(np.asarray(x) < 1.0, 0.2, 0.0) + 0.0 * np.asarray(y)
+    assert np.allclose(map_normals(step, np.array([[0.98, 0.0], [1.02, 0.0]]), 0.03), [[0, 0, 1], [0, 0, 1]])
+
+
+def test_mpc_keeps_each_force_inside_the_pyramid_of_its_own_foot():
+    """Standing with one foot on a 40 degree face: with per-foot normals that foot's force lies in the
+    pyramid about the face's normal (a vertical force would slide down it); with one normal it does not."""
+    mpc = ConvexMPC(SRBModel(go2.TOTAL_MASS_KG, go2.INERTIA_BODY.copy()), MPCConfig())
+    n_h = mpc.cfg.horizon
+    com = np.array([0.0, 0.0, 0.3])
+    x0 = np.concatenate([np.zeros(3), com, np.zeros(6)])
+    xref = np.tile(x0, (n_h, 1))
+    feet = np.array([[0.19, 0.14, 0.0], [0.19, -0.14, 0.0], [-0.19, 0.14, 0.0], [-0.19, -0.14, 0.0]])
+    r = feet - com
+    contact = np.ones((n_h, 4), dtype=bool)
+    a = np.radians(40.0)
+    normals = np.tile([0.0, 0.0, 1.0], (4, 1))
+    normals[0] = [-np.sin(a), 0.0, np.cos(a)]         # the front-left foot on a face rising forward
+    f = mpc.solve(x0, xref, r, contact, normals)
+    rows = friction_pyramid(normals, mpc.cfg.mu)
+    assert np.all(np.einsum("fkc,fc->fk", rows, f) <= 1e-2 * np.abs(f[:, 2:3]) + 1e-3)
+    assert f[:, 2].sum() == pytest.approx(go2.TOTAL_MASS_KG * 9.81, rel=0.05)   # it still holds the body
+    # the face's normal leans 40 degrees back; inside a pyramid of half-angle atan(0.6) = 31 degrees
+    # about it the force leans back at least 9 degrees (f_x <= -tan 9 deg f_z), not straight up
+    assert f[0, 2] > 5.0 and f[0, 0] <= -np.tan(np.radians(40.0) - np.arctan(0.6)) * f[0, 2] * 0.99
+    one = mpc.solve(x0, xref, r, contact)                # the single vertical normal
+    assert np.max(friction_pyramid(normals[:1], mpc.cfg.mu)[0] @ one[0]) > 0
+
+
+LSS_UNEVEN = BehaviorParams.from_dict({"body_height_m": 0.3, "step_freq_hz": 2.4, "body_pitch_rad": 0.0,
+                                       "swing_height_m": 0.16, "stance_width_m": 0.29, "gait": "trot"})
+
+
+@pytest.mark.parametrize("seed", [1007, 1009])
+def test_go2_crosses_uneven_ground_where_one_friction_pyramid_falls(seed):
+    """On these benchmark seeds a front foot slid down a steep face under a force that was inside the
+    body plane's pyramid but not its own; the per-foot pyramids carry the robot across."""
+    terrain = get_terrain("uneven_ground", seed=seed)
+    r = run_episode(terrain, LSS_UNEVEN, seed, EpisodeConfig())
+    assert not r.fell and r.distance_m > 4.0 and r.metrics["r_vxy"] > 80
+    one = MPCControllerConfig(local_normal_m=None)
+    r0 = run_episode(terrain, LSS_UNEVEN, seed, EpisodeConfig(),
+                     controller_factory=lambda: MPCController(one, ground_height=terrain.height_at))
+    assert r0.fell and r0.distance_m < 1.0
