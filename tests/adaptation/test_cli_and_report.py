@@ -17,12 +17,12 @@ def test_lss_command_prints_and_writes_the_decision(tmp_path, capsys):
     assert main(["lss", "--terrain", "flat", "--control-steps", "4", "--workers", "1", "--json", str(out)]) == 0
     text = capsys.readouterr().out
     # the paper's 162-point grid and the centre of the located ranges
-    assert "candidates: 163" in text and "winner:" in text and "rung    4 steps: 7 candidates" in text
+    assert "candidates: 163" in text and "winner:" in text and "rung    4 steps: 17 candidates" in text
     d = json.loads(out.read_text())
     assert d["n_candidates"] == 163 and d["levels"]["swing_height_m"] == "low"
-    # rungs 1-2-4 steps (4/25, 2/5, all), a fifth kept: 163 -> 33 -> 7
-    assert [r["candidates"] for r in d["rungs"]] == [163, 33, 7]
-    assert d["simulated_steps"] <= 163 * 1 + 33 * 2 + 7 * 4
+    # rungs 1-4 steps (3/10, all), a tenth kept: 163 -> 17
+    assert [r["candidates"] for r in d["rungs"]] == [163, 17]
+    assert d["simulated_steps"] <= 163 * 1 + 17 * 4
     assert set(d["metrics"]) == {"r_vxy", "r_wz", "r_cv", "r_cf"}
 
 
@@ -33,8 +33,8 @@ def test_lss_command_rejects_bad_flags(capsys):
 
 def test_config_checks_and_scaled_schedule():
     h = halving_for(250)
-    assert (h.rungs, h.keep, h.early_seeds, h.early_from_step) == ((40, 100, 250), 0.2, 1, 30)
-    assert halving_for(100).rungs == (16, 40, 100) and halving_for(100).early_from_step == 12
+    assert (h.rungs, h.keep, h.early_seeds, h.early_from_step) == ((75, 250), 0.1, 1, 30)
+    assert halving_for(100).rungs == (30, 100) and halving_for(100).early_from_step == 12
     with pytest.raises(ConfigError, match="last halving rung"):
         LSSConfig(control_steps=100, halving=HalvingConfig(rungs=(10, 250)))
     with pytest.raises(ConfigError):

@@ -47,8 +47,8 @@ class LSSConfig:
         return asdict(self)
 
 
-def halving_for(control_steps: int, keep: float = 0.2) -> HalvingConfig:
-    """The default schedule scaled to an episode length: 4/25, 2/5 and all of ``control_steps``, early
-    rungs scored from 3/25 of it on."""
-    rungs = sorted({max(1, 4 * control_steps // 25), max(2, 2 * control_steps // 5), control_steps})
+def halving_for(control_steps: int, keep: float = 0.1) -> HalvingConfig:
+    """The default schedule scaled to an episode length: 3/10 and all of ``control_steps``, the early
+    rung scored from 3/25 of it on."""
+    rungs = sorted({max(1, 3 * control_steps // 10), control_steps})
     return HalvingConfig(rungs=tuple(rungs), keep=keep, early_from_step=3 * control_steps // 25)

@@ -47,8 +47,8 @@ class HalvingConfig:
     scoring from step 0 on all seeds missed by 13 points (``bench adaptation`` prices schedules).
     """
 
-    rungs: tuple[int, ...] = (40, 100, 250)
-    keep: float = 0.2
+    rungs: tuple[int, ...] = (75, 250)
+    keep: float = 0.1
     min_keep: int = 2
     early_seeds: int | None = 1
     early_from_step: int = 30

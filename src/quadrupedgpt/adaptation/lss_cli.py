@@ -33,7 +33,7 @@ def add_lss_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--selection-seeds", type=int, default=1, help="terrain seeds per candidate (robust selection)")
     g.add_argument("--control-steps", type=int, default=250, help="episode length at 50 Hz")
     g.add_argument("--full-grid", action="store_true", help="simulate every candidate fully (no halving)")
-    g.add_argument("--halving-keep", type=float, default=0.2, help="fraction kept at each halving rung")
+    g.add_argument("--halving-keep", type=float, default=0.1, help="fraction kept at each halving rung")
     g.add_argument("--fallback", choices=["full", "medium"], default="full",
                    help="range searched for a parameter whose location fell back")
     g.add_argument("--cache-dir", default=None, help="reuse decisions stored here (per terrain + reasoner + config)")
