@@ -41,10 +41,10 @@ class HalvingConfig:
     rank by the r_vxy of steps ``early_from_step`` onwards: the first ~0.6 s are spent accelerating on
     the start platform and rank candidates against their full-episode r_vxy on slopes and stairs (a
     rung no longer than ``early_from_step`` scores its last step only). The
-    last rung scores every seed over the whole episode. The defaults (40-100-250 steps, a fifth kept,
-    one seed, from step 30) were priced on three-seed full grids of the downhill slope and the upward
-    stairs: within 0.13 points of the full grid's winner at 13-14 % of its steps, where 25-75-250
-    scoring from step 0 on all seeds missed by 13 points (``bench adaptation`` prices schedules).
+    last rung scores every seed over the whole episode. The defaults (75-250 steps, a tenth kept, one
+    seed, from step 30) were priced on the three-seed full grids of all five benchmark terrains: within
+    1.4 points of the full grid's winner at 18-24 % of its steps, where 40-100-250 keeping a fifth missed
+    by 4.1 points on the downhill slope (``bench adaptation`` prices schedules).
     """
 
     rungs: tuple[int, ...] = (75, 250)
