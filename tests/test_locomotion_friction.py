@@ -7,7 +7,8 @@ import pytest
 from quadrupedgpt.behavior import BehaviorParams
 from quadrupedgpt.locomotion.episode import EpisodeConfig, run_episode
 from quadrupedgpt.locomotion.mpc import ConvexMPC, MPCConfig, SRBModel, friction_pyramid
-from quadrupedgpt.locomotion.mpc_controller import MPCController, MPCControllerConfig, map_normals
+from quadrupedgpt.locomotion.mpc_controller import MPCController, MPCControllerConfig
+from quadrupedgpt.locomotion.terrain_estimate import map_normals
 from quadrupedgpt.robot import go2
 from quadrupedgpt.terrain import get_terrain
 

@@ -66,11 +66,12 @@ def controller_config(overrides: dict | str | None) -> MPCControllerConfig:
         if not isinstance(fields, dict) or set(fields) - allowed:
             bad = sorted(set(fields) - allowed) if isinstance(fields, dict) else fields
             raise ConfigError(f"unknown {what} field(s) {bad}; allowed: {', '.join(sorted(allowed))}")
+    def tuples(fields: dict) -> dict:       # JSON lists stand for the configs' tuple fields
+        return {k: tuple(v) if isinstance(v, list) else v for k, v in fields.items()}
+
+    over = tuples(over)
     if "mpc" in over:
-        over["mpc"] = dataclasses.replace(MPCConfig(), **over["mpc"])
-    for name in ("swing_kp", "swing_kd", "mpc"):
-        if isinstance(over.get(name), list):
-            over[name] = tuple(over[name])
+        over["mpc"] = dataclasses.replace(MPCConfig(), **tuples(over["mpc"]))
     return dataclasses.replace(MPCControllerConfig(), **over)
 
 

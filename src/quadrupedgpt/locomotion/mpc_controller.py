@@ -5,7 +5,7 @@ Per physics step (200 Hz):
   * every ``mpc_period_steps`` the convex MPC (:mod:`.mpc`) plans ground reaction forces that track the
     commanded base velocity, the body height h_z above the estimated ground plane and the body pitch φ
     (relative to that plane; positive is nose down); with an elevation map each foot's force keeps to
-    the friction pyramid about the map's normal under that foot (:func:`map_normals`), so that a foot
+    the friction pyramid about the map's normal under that foot (:func:`.terrain_estimate.map_normals`), so that a foot
     on a steep face of rough ground is not pushed down it;
   * stance legs apply τ = −Jᵀ f; swing legs follow the swing trajectory (apex h_f) towards a Raibert
     foothold placed at the stance width s_y with Cartesian PD, τ = Jᵀ (K_p e + K_d ė).
@@ -34,7 +34,7 @@ from quadrupedgpt.locomotion.controller import VelocityCommand
 from quadrupedgpt.locomotion.gait import GaitClock, desired_contact
 from quadrupedgpt.locomotion.mpc import ConvexMPC, MPCConfig, SRBModel
 from quadrupedgpt.locomotion.swing import clearance_profile, raibert_foothold, swing_reference_clear
-from quadrupedgpt.locomotion.terrain_estimate import (GroundPlane, MapGround, adapt_footholds,
+from quadrupedgpt.locomotion.terrain_estimate import (GroundPlane, MapGround, adapt_footholds, map_normals,
                                                       shin_clear_footholds)
 from quadrupedgpt.robot import go2
 from quadrupedgpt.robot.base import RobotState
@@ -281,7 +281,6 @@ class MPCController:
         xref[:, 5] = ground + height + go2.COM_OFFSET_BODY[2]
         xref[:, 8] = command.wz
         xref[:, 9:11] = v_cmd_w
-        self.mpc.set_ground_normal(self.plane.normal())
         schedule = self.clock.contact_schedule(n, dt)
         # feet that stand although the clock has them swinging (landed during a touch-down hold)
         for leg in np.flatnonzero(stance & ~schedule[0]):
@@ -294,34 +293,13 @@ class MPCController:
             landed = np.cumsum(~schedule[:, leg]) > 0 if schedule[0, leg] else np.ones(n, bool)
             feet[landed & schedule[:, leg], leg] = td
         r_feet = feet - xref[:, None, 3:6]
-        normals = None
-        if self.ground_height is not None and self.cfg.local_normal_m is not None:
-            normals = map_normals(self.ground_height, feet[..., :2], self.cfg.local_normal_m)
-            plane_n = self.plane.normal()
-            # a foot on a tread under a tilted body plane (stairs, the top of a drop) keeps the plane's
-            slope = np.hypot(normals[..., 0], normals[..., 1]) / normals[..., 2]
-            tread = slope < np.hypot(plane_n[0], plane_n[1]) / plane_n[2] - self.cfg.tread_margin
-            normals = np.where(tread[..., None], plane_n, normals)
-        return self.mpc.solve(x0, xref, r_feet, schedule, normals)
+        plane_n = self.plane.normal()
+        if self.ground_height is None or self.cfg.local_normal_m is None:
+            self.mpc.set_ground_normal(plane_n)           # one pyramid, about the plane, for every foot
+            return self.mpc.solve(x0, xref, r_feet, schedule)
+        normals = map_normals(self.ground_height, feet[..., :2], self.cfg.local_normal_m)
+        # a foot on a tread under a tilted body plane (stairs, the top of a drop) keeps the plane's
+        slope = np.hypot(normals[..., 0], normals[..., 1]) / normals[..., 2]
+        tread = slope < np.hypot(plane_n[0], plane_n[1]) / plane_n[2] - self.cfg.tread_margin
+        return self.mpc.solve(x0, xref, r_feet, schedule, np.where(tread[..., None], plane_n, normals))
 
-
-def map_normals(height_fn, xy: np.ndarray, half_span_m: float) -> np.ndarray:
-    """Unit normals (..., 3) of the elevation map at points ``xy`` (..., 2) (one vectorised call of
-    ``height_fn``).
-
-    Along each axis the slope is the one-sided difference over ``half_span_m`` (ahead or behind) of the
-    smaller magnitude, or zero where the two differ in sign (minmod): on a smooth slope that is its
-    slope, next to a step edge the tread's (a foot there stands on the tread, not on the riser), on a
-    crest or in a crease zero."""
-    e = half_span_m
-    offsets = np.array([[0.0, 0.0], [e, 0.0], [-e, 0.0], [0.0, e], [0.0, -e]])
-    pts = xy[None] + offsets.reshape((5,) + (1,) * (xy.ndim - 1) + (2,))
-    z = np.asarray(height_fn(pts[..., 0], pts[..., 1]), dtype=float)
-
-    def minmod(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        return np.where(a * b > 0, np.sign(a) * np.minimum(np.abs(a), np.abs(b)), 0.0)
-
-    gx = minmod(z[1] - z[0], z[0] - z[2]) / e
-    gy = minmod(z[3] - z[0], z[0] - z[4]) / e
-    n = np.stack([-gx, -gy, np.ones_like(gx)], axis=-1)
-    return n / np.linalg.norm(n, axis=-1, keepdims=True)

@@ -174,3 +174,25 @@ def shin_clear_footholds(height_fn, footholds: np.ndarray, heading_rad: float, c
     first = np.argmax(ok, axis=1)                                                     # 0 if none
     first[~ok.any(axis=1)] = 0
     return cand[np.arange(len(footholds)), first], sign[first]
+
+
+def map_normals(height_fn, xy: np.ndarray, half_span_m: float) -> np.ndarray:
+    """Unit normals (..., 3) of the elevation map at points ``xy`` (..., 2) (one vectorised call of
+    ``height_fn``).
+
+    Along each axis the slope is the one-sided difference over ``half_span_m`` (ahead or behind) of the
+    smaller magnitude, or zero where the two differ in sign (minmod): on a smooth slope that is its
+    slope, next to a step edge the tread's (a foot there stands on the tread, not on the riser), on a
+    crest or in a crease zero."""
+    e = half_span_m
+    offsets = np.array([[0.0, 0.0], [e, 0.0], [-e, 0.0], [0.0, e], [0.0, -e]])
+    pts = xy[None] + offsets.reshape((5,) + (1,) * (xy.ndim - 1) + (2,))
+    z = np.asarray(height_fn(pts[..., 0], pts[..., 1]), dtype=float)
+
+    def minmod(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return np.where(a * b > 0, np.sign(a) * np.minimum(np.abs(a), np.abs(b)), 0.0)
+
+    gx = minmod(z[1] - z[0], z[0] - z[2]) / e
+    gy = minmod(z[3] - z[0], z[0] - z[4]) / e
+    n = np.stack([-gx, -gy, np.ones_like(gx)], axis=-1)
+    return n / np.linalg.norm(n, axis=-1, keepdims=True)
