@@ -7,7 +7,7 @@ import pytest
 from quadrupedgpt.behavior import BehaviorParams
 from quadrupedgpt.locomotion.episode import EpisodeConfig, run_episode
 from quadrupedgpt.locomotion.mpc import ConvexMPC, MPCConfig, SRBModel, friction_pyramid
-from quadrupedgpt.locomotion.mpc_controller import MPCController, MPCControllerConfig
+from quadrupedgpt.locomotion.mpc_controller import MPCControllerConfig
 from quadrupedgpt.locomotion.terrain_estimate import map_normals
 from quadrupedgpt.robot import go2
 from quadrupedgpt.terrain import get_terrain
@@ -73,6 +73,25 @@ def test_mpc_keeps_each_force_inside_the_pyramid_of_its_own_foot():
     assert np.max(friction_pyramid(normals[:1], mpc.cfg.mu)[0] @ one[0]) > 0
 
 
+def test_a_qp_past_its_iteration_cap_keeps_the_last_good_forces():
+    """Standing with a foot on the 40 degree face converges in 2 of proxsuite's iterations; capped at 1
+    the solve counts a failure and returns the last good forces (none yet: zero), not an unconverged answer."""
+    a = np.radians(40.0)
+    normals = np.tile([0.0, 0.0, 1.0], (4, 1))
+    normals[0] = [-np.sin(a), 0.0, np.cos(a)]
+    com = np.array([0.0, 0.0, 0.3])
+    x0 = np.concatenate([np.zeros(3), com, np.zeros(6)])
+    feet = np.array([[0.19, 0.14, 0.0], [0.19, -0.14, 0.0], [-0.19, 0.14, 0.0], [-0.19, -0.14, 0.0]])
+    forces = {}
+    for cap in (1, 2, MPCConfig().qp_max_iter):
+        mpc = ConvexMPC(SRBModel(go2.TOTAL_MASS_KG, go2.INERTIA_BODY.copy()), MPCConfig(qp_max_iter=cap))
+        contact = np.ones((mpc.cfg.horizon, 4), dtype=bool)
+        forces[cap] = (mpc.solve(x0, np.tile(x0, (mpc.cfg.horizon, 1)), feet - com, contact, normals), mpc.failures)
+    assert forces[1][1] == 1 and np.all(forces[1][0] == 0.0)
+    assert forces[2][1] == 0 and forces[2][0][:, 2].sum() == pytest.approx(go2.TOTAL_MASS_KG * 9.81, rel=0.05)
+    assert np.allclose(forces[2][0], forces[MPCConfig().qp_max_iter][0])
+
+
 LSS_UNEVEN = BehaviorParams.from_dict({"body_height_m": 0.3, "step_freq_hz": 2.4, "body_pitch_rad": 0.0,
                                        "swing_height_m": 0.16, "stance_width_m": 0.29, "gait": "trot"})
 
@@ -85,6 +104,5 @@ def test_go2_crosses_uneven_ground_where_one_friction_pyramid_falls(seed):
     r = run_episode(terrain, LSS_UNEVEN, seed, EpisodeConfig())
     assert not r.fell and r.distance_m > 4.0 and r.metrics["r_vxy"] > 80
     one = MPCControllerConfig(local_normal_m=None)
-    r0 = run_episode(terrain, LSS_UNEVEN, seed, EpisodeConfig(),
-                     controller_factory=lambda: MPCController(one, ground_height=terrain.height_at))
+    r0 = run_episode(terrain, LSS_UNEVEN, seed, EpisodeConfig(controller=one))
     assert r0.fell and r0.distance_m < 1.0

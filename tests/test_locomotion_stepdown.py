@@ -1,6 +1,8 @@
 """The controller's step-down aids: the swing clearance over map edges, shin-clear footholds, the edge
 watch that switches them on, and the Go2 walking off a 0.2 m drop in MuJoCo."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -89,8 +91,7 @@ def test_go2_walks_off_a_20cm_drop_which_the_plain_controller_does_not():
     aided, unaided = [], []
     for seed in range(8):
         aided.append(run_episode(drop, expert_params("flat"), seed, cfg))
-        unaided.append(run_episode(drop, expert_params("flat"), seed, cfg,
-                                   controller_factory=lambda: MPCController(plain, ground_height=drop.height_at)))
+        unaided.append(run_episode(drop, expert_params("flat"), seed, replace(cfg, controller=plain)))
     # front and rear feet down the 0.2 m step at x = 1.0 (base 1.2 m on); measured: 1 fall in 8 with
     # the aids, 6 in 8 without
     assert sum(r.fell for r in aided) <= 1

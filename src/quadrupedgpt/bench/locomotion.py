@@ -29,7 +29,7 @@ from tqdm import tqdm
 from quadrupedgpt.errors import ConfigError
 from quadrupedgpt.locomotion.episode import EpisodeConfig, run_episode
 from quadrupedgpt.locomotion.mpc import MPCConfig
-from quadrupedgpt.locomotion.mpc_controller import MPCController, MPCControllerConfig
+from quadrupedgpt.locomotion.mpc_controller import MPCControllerConfig
 from quadrupedgpt.locomotion.presets import resolve_params
 from quadrupedgpt.locomotion.rewards import METRICS
 from quadrupedgpt.terrain import TERRAIN_NAMES, get_terrain
@@ -78,12 +78,8 @@ def controller_config(overrides: dict | str | None) -> MPCControllerConfig:
 def _one(job: tuple[str, str, int, dict | None]) -> dict:
     terrain_name, params, seed, overrides = job
     terrain = get_terrain(terrain_name, seed=seed)
-    factory = None
-    if overrides is not None:
-        cfg = controller_config(overrides)
-        factory = lambda: MPCController(cfg, ground_height=terrain.height_at)
-    r = run_episode(terrain, resolve_params(params, terrain_name), seed, EpisodeConfig(crossing_steps=250),
-                    controller_factory=factory)
+    cfg = EpisodeConfig(crossing_steps=250, controller=None if overrides is None else controller_config(overrides))
+    r = run_episode(terrain, resolve_params(params, terrain_name), seed, cfg)
     return r.summary()
 
 

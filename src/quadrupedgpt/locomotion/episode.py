@@ -10,14 +10,14 @@ fall earns nothing).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 
 from quadrupedgpt.behavior import BehaviorParams
 from quadrupedgpt.locomotion.controller import Controller, VelocityCommand
-from quadrupedgpt.locomotion.mpc_controller import MPCController
+from quadrupedgpt.locomotion.mpc_controller import MPCController, MPCControllerConfig
 from quadrupedgpt.locomotion.rewards import METRICS, step_metrics
 from quadrupedgpt.robot.go2 import HIP_OFFSETS, LEG_SIDE, standing_pose
 from quadrupedgpt.robot.sim import SimGo2, build_model
@@ -37,6 +37,8 @@ class EpisodeConfig:
     crossing_steps: int = 0
     # the controller reads the terrain's heights (an elevation map) rather than walking blind
     perceptive: bool = True
+    # the default MPC controller's settings (None: MPCControllerConfig()); ignored with a factory
+    controller: MPCControllerConfig | None = None
 
 
 @dataclass
@@ -80,7 +82,7 @@ def make_sim(terrain: Terrain, seed: int, params: BehaviorParams) -> SimGo2:
     return sim
 
 
-def run_episode(terrain: "Terrain | str", params: BehaviorParams, seed: int = 0,
+def run_episode(terrain: Terrain | str, params: BehaviorParams, seed: int = 0,
                 config: EpisodeConfig = EpisodeConfig(),
                 controller_factory: Callable[..., Controller] | None = None,
                 on_control_step: Callable[[SimGo2], None] | None = None) -> EpisodeResult:
@@ -89,7 +91,8 @@ def run_episode(terrain: "Terrain | str", params: BehaviorParams, seed: int = 0,
         terrain = get_terrain(terrain, seed=seed)
     sim = make_sim(terrain, seed, params)
     if controller_factory is None:
-        ctrl = MPCController(ground_height=terrain.height_at if config.perceptive else None)
+        ctrl = MPCController(config.controller or MPCControllerConfig(),
+                             ground_height=terrain.height_at if config.perceptive else None)
     else:
         ctrl = controller_factory()
     state = sim.state()

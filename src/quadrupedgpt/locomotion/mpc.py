@@ -38,6 +38,10 @@ class MPCConfig:
     # weights on [roll, pitch, yaw, x, y, z, wx, wy, wz, vx, vy, vz]
     q_weights: tuple[float, ...] = (60, 60, 10, 1, 1, 200, 0.5, 0.5, 1.0, 4, 4, 2)
     force_weight: float = 1e-5
+    # proxsuite's iteration cap per solve (its default is 10 000): on 30 uneven-ground episodes 1000
+    # changed nothing beyond rounding, 300 changed one episode. A QP that has not converged by then
+    # keeps the last good forces (counted in ``ConvexMPC.failures``) rather than stalling the episode
+    qp_max_iter: int = 1000
 
 
 @dataclass
@@ -158,6 +162,7 @@ class ConvexMPC:
         hi = np.tile([cfg.mu * cfg.f_max_n, cfg.mu * cfg.f_max_n, cfg.f_max_n], len(cols))
         qp = proxsuite.proxqp.dense.QP(nv, 0, C.shape[0], True)
         qp.settings.eps_abs = 1e-3
+        qp.settings.max_iter = cfg.qp_max_iter
         qp.settings.verbose = False
         qp.init(H, g, None, None, C, np.full(C.shape[0], -1e4), np.zeros(C.shape[0]), lo, hi,
                 compute_preconditioner=False)
