@@ -33,6 +33,7 @@ BENCHMARKS: dict[str, tuple[str, str]] = {
     "mapping": ("quadrupedgpt.bench.mapping", "2D instance map vs ground truth on generated worlds (IoU, counts, centroids)"),
     "adaptation": ("quadrupedgpt.bench.adaptation", "LSS vs Fixed/Random/Expert/Auto on the terrains, ablation, halving, speed"),
     "agent": ("quadrupedgpt.bench.agent", "the whole agent: the paper's example over seeds and the shipped multi-step tasks"),
+    "lss-timing": ("quadrupedgpt.bench.lss_timing", "one LSS decision per terrain, timed alone (the 60 s budget)"),
     "navigation": ("quadrupedgpt.bench.navigation", "navigate_to closed loop on seeded worlds: cost map vs no cost"),
 }
 

@@ -22,13 +22,45 @@ def test_lss_command_prints_and_writes_the_decision(tmp_path, capsys):
     assert d["n_candidates"] == 163 and d["levels"]["swing_height_m"] == "low"
     # rungs 1-4 steps (3/10, all), a tenth kept: 163 -> 17
     assert [r["candidates"] for r in d["rungs"]] == [163, 17]
-    assert d["simulated_steps"] <= 163 * 1 + 17 * 4
+    assert d["grid_simulated_steps"] <= 163 * 1 + 17 * 4
     assert set(d["metrics"]) == {"r_vxy", "r_wz", "r_cv", "r_cf"}
+    # one round of edge search from the grid's winner; its steps are part of the decision's cost
+    assert len(d["edge_search"]) <= 1
+    edge = sum(r["simulated_steps"] for r in d["edge_search"])
+    assert d["simulated_steps"] == d["grid_simulated_steps"] + edge
+    if d["edge_search"]:
+        r = d["edge_search"][0]
+        assert r["from"] == d["grid_winner"] and r["candidates"] == 2 ** len(r["moves"]) - 1
+        assert "edge search (" in text
+        assert d["winner"] == (r["best"] if r["adopted"] else d["grid_winner"])
+    paper = tmp_path / "paper.json"
+    assert main(["lss", "--terrain", "flat", "--control-steps", "4", "--workers", "1", "--edge-rounds", "0",
+                 "--json", str(paper)]) == 0
+    p = json.loads(paper.read_text())
+    assert p["edge_search"] == [] and p["winner"] == p["grid_winner"] == d["grid_winner"]
+    assert p["simulated_steps"] == p["grid_simulated_steps"] == d["grid_simulated_steps"]
+
+
+def test_lss_timing_bench_writes_its_table(tmp_path, capsys):
+    rc = main(["bench", "lss-timing", "--terrains", "flat", "--control-steps", "4", "--workers", "1",
+               "--out-dir", str(tmp_path)])
+    assert rc == 0                                 # a 4-step decision is well inside 60 s
+    d = json.loads((tmp_path / "lss_decisions" / "flat.json").read_text())
+    text = (tmp_path / "lss_decision_timing.md").read_text()
+    assert text == capsys.readouterr().out.rstrip("\n") + "\n"
+    row = next(line for line in text.splitlines() if line.startswith("| flat |"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[1] == "163" and int(cells[2]) == d["grid_simulated_steps"] and int(cells[4]) == d["simulated_steps"]
+    assert float(cells[6]) == pytest.approx(d["wall_s"], abs=0.06)
+    assert f"Every decision within 60 s: {d['wall_s']:.1f}-{d['wall_s']:.1f} s." in text
+    assert "1 round(s) of edge search, 1 worker processes" in text
 
 
 def test_lss_command_rejects_bad_flags(capsys):
     assert main(["lss", "--terrain", "flat", "--selection-seeds", "0"]) == 2
     assert "selection-seeds" in capsys.readouterr().err
+    assert main(["lss", "--terrain", "flat", "--edge-rounds", "-1"]) == 2
+    assert "--edge-rounds must be >= 0" in capsys.readouterr().err
 
 
 def test_config_checks_and_scaled_schedule():
@@ -39,6 +71,8 @@ def test_config_checks_and_scaled_schedule():
         LSSConfig(control_steps=100, halving=HalvingConfig(rungs=(10, 250)))
     with pytest.raises(ConfigError):
         LSSConfig(selection_seeds=())
+    with pytest.raises(ConfigError, match="edge_rounds"):
+        LSSConfig(edge_rounds=-1)
 
 
 def _method(vxy, falls=0):
@@ -55,9 +89,13 @@ def test_report_gain_over_random_and_checks(tmp_path):
     res = {"terrain": "upward_stairs", "description": "upward stairs", "errors": {}, "eval_seeds": [1000, 1004],
            "methods": {"fixed": _method(50.0), "random": _method(40.0, falls=3), "expert": _method(55.0),
                        "auto": _method(62.0), "auto_prior": _method(62.0), "auto_lss": _method(60.5),
+                       "auto_lss_grid": _method(58.0),
                        "determining": _method(62.0), "determining_range": _method(62.0),
                        "full_grid_lss": _method(61.0)},
-           "decisions": {"halving": _decision(80.0, 9000), "full_grid": _decision(81.5, 30000)},
+           # edge search lifted the halving decision from 80.0 to 82.0 on the selection seeds for 1500 steps
+           "decisions": {"halving": {**_decision(82.0, 10500), "grid_metrics": {"r_vxy": 80.0},
+                                     "grid_simulated_steps": 9000},
+                         "full_grid": _decision(81.5, 30000)},
            "sweep": [{"rungs": [50, 250], "keep": 0.1, "gap": 1.5, "fraction": 0.3}],
            "rank_correlation": {50: 0.4}, "load": {"halving": 2.0}}
     meta = {"command": "quadrupedgpt bench adaptation", "backend": "offline", "raw_steps_per_s_per_core": 1000.0,
@@ -65,8 +103,11 @@ def test_report_gain_over_random_and_checks(tmp_path):
     text = markdown([res], meta, "plot.png")
     assert "| upward_stairs | Auto+LSS | **60.50 (+20.50)** | **50.00 (+0.00)** |" in text
     assert "| upward_stairs | Random (stand-in for Manual) | 40.00 | 50.00 | 60.00 | 70.00 | 3/5 |" in text
-    # LSS 60.5 < Auto 62: flagged; within 2 points of the full grid (1.5 below); 9000/30000 = 30% <= 1/3
+    # LSS 60.5 < Auto 62: flagged; halving's grid stage within 2 points of the full grid (1.5 below) at
+    # 9000/30000 = 30% <= 1/3 of its steps (edge search is not part of that comparison)
     assert "| upward_stairs | **no** (-1.50) | yes (+10.50) | yes (+20.50) | yes (1.50 below) | yes (30%) |" in text
-    assert "| upward_stairs | 162 | halving | 9000 | 22% | 10.0 | 900 | 0.450 | 2.0 |" in text
+    assert "| upward_stairs | Auto+LSS, located ranges only | 58.00 | 50.00 | 60.00 | 70.00 | 0/5 |" in text
+    # the speed table counts the whole decision: 10500 steps in 10 s
+    assert "| upward_stairs | 162 | halving | 10500 | 26% | 10.0 | 1050 | 0.525 | 2.0 |" in text
     ablation_plot([res], tmp_path / "a.png")
     assert (tmp_path / "a.png").stat().st_size > 5000

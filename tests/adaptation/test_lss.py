@@ -2,6 +2,7 @@
 parameter, grid size, the winner, the cache, the sim-to-real bridge."""
 
 import logging
+from dataclasses import replace
 
 from quadrupedgpt.adaptation.bridge import lss_for_scene
 from quadrupedgpt.adaptation.cache import DecisionCache
@@ -31,18 +32,26 @@ def fake_sim(job: SimJob) -> SimOutcome:
 
 def test_stairs_up_offline_finds_the_synthetic_optimum():
     r = make_reasoner()
-    cfg = LSSConfig(control_steps=100, halving=HalvingConfig(rungs=(10, 100), keep=0.1))
+    cfg = LSSConfig(control_steps=100, halving=HalvingConfig(rungs=(10, 100), keep=0.1), edge_rounds=0)
     d = run_lss("upward_stairs", r, SERIAL, cfg, sim=fake_sim)
     assert d.levels["body_height_m"] == "high" and d.levels["swing_height_m"] == "high"
     assert d.n_candidates == 3 * 3 * 3 * 3 * 2 + 1      # the grid and the centre of the ranges
     assert d.winner == {**TARGET, "gait": "trot"}
     assert [r["candidates"] for r in d.rungs] == [163, 17]
     assert d.simulated_steps == 163 * 10 + 17 * 100
-    full = run_lss("upward_stairs", r, SERIAL, LSSConfig(control_steps=100, halving=None), sim=fake_sim)
+    full = run_lss("upward_stairs", r, SERIAL, LSSConfig(control_steps=100, halving=None, edge_rounds=0),
+                   sim=fake_sim)
     assert full.winner == d.winner and full.simulated_steps == 163 * 100
-    paper = run_lss("upward_stairs", r, SERIAL, LSSConfig(control_steps=100, halving=None, centre_candidate=False),
-                    sim=fake_sim)
+    paper = run_lss("upward_stairs", r, SERIAL, LSSConfig(control_steps=100, halving=None, centre_candidate=False,
+                                                          edge_rounds=0), sim=fake_sim)
     assert paper.n_candidates == 162 and paper.winner == d.winner
+    # the optimum is inside the ranges; its width 0.26 m is the top of 0.21-0.29 m, so edge search looks
+    # at 0.31 m (one neighbour, both rungs: 10 + 100 steps) and keeps the winner
+    edged = run_lss("upward_stairs", r, SERIAL, replace(cfg, edge_rounds=1), sim=fake_sim)
+    assert edged.winner == d.winner and edged.grid_simulated_steps == d.simulated_steps
+    assert [(e["moves"], e["candidates"], e["adopted"]) for e in edged.edge_search] == [
+        ({"stance_width_m": [0.05]}, 1, False)]
+    assert edged.simulated_steps == d.simulated_steps + 100
 
 
 class BadReasoner:
@@ -114,7 +123,8 @@ def test_robust_selection_runs_early_rungs_on_the_first_seed_only():
         return fake_sim(job)
 
     cfg = LSSConfig(control_steps=100, selection_seeds=(0, 1, 2),
-                    halving=HalvingConfig(rungs=(10, 40, 100), keep=0.2, early_seeds=1, early_from_step=5))
+                    halving=HalvingConfig(rungs=(10, 40, 100), keep=0.2, early_seeds=1, early_from_step=5),
+                    edge_rounds=0)
     d = run_lss("upward_stairs", make_reasoner(), SERIAL, cfg, sim=recording)
     # 163 candidates on seed 0 for 10 steps, ceil(0.2 * 163) = 33 on seed 0 for 40, 7 on all three for 100
     assert sorted(set(jobs)) == [(10, 0), (40, 0), (100, 0), (100, 1), (100, 2)]

@@ -21,11 +21,11 @@ def lss_for_scene(description: str, reasoner: Reasoner, executor: Executor, conf
                   image: ImageInput | None = None, cache: DecisionCache | None = None,
                   progress: Progress | None = None,
                   sim: Callable[[SimJob], SimOutcome] = simulate,
-                  location: RangeLocation | None = None) -> tuple[TerrainMatch, LSSDecision]:
+                  location: RangeLocation | None = None,
+                  planned: Callable[[int], None] | None = None) -> tuple[TerrainMatch, LSSDecision]:
     """The matched terrain and the LSS decision made on it."""
     config = config or LSSConfig()
     match = reasoner.match_sim_terrain(description, image)
     decision = run_lss(match.terrain, reasoner, executor, config, description=description, image=image,
-                       cache=cache, progress=progress, sim=sim,
-                       location=location)
+                       cache=cache, progress=progress, sim=sim, location=location, planned=planned)
     return match, decision

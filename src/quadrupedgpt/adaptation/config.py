@@ -20,6 +20,9 @@ class LSSConfig:
     equal ``control_steps``. ``max_candidates`` refuses grids that would take too long.
     ``centre_candidate`` (past the paper): the centre of the located ranges, which the paper's grid
     rarely contains and which is what the reasoner's own numeric answer would be, is a candidate too.
+    ``edge_rounds`` (past the paper): how many times edge search may look one sampling interval past a
+    located range whose edge the winner sits on (:mod:`.edge`); 0 samples inside the ranges only, as
+    the paper does.
     """
 
     control_steps: int = 250
@@ -29,6 +32,7 @@ class LSSConfig:
     tie_tol: float = 1e-6
     max_candidates: int = 5000
     centre_candidate: bool = True
+    edge_rounds: int = 1
 
     def __post_init__(self) -> None:
         if self.control_steps < 1:
@@ -40,6 +44,8 @@ class LSSConfig:
         if self.halving is not None and self.halving.rungs[-1] != self.control_steps:
             raise ConfigError(f"the last halving rung ({self.halving.rungs[-1]}) must equal control_steps "
                               f"({self.control_steps})")
+        if self.edge_rounds < 0:
+            raise ConfigError(f"edge_rounds must be >= 0, got {self.edge_rounds}")
         if self.tie_tol < 0 or self.max_candidates < 1:
             raise ConfigError("tie_tol must be >= 0 and max_candidates >= 1")
 

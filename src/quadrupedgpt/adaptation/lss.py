@@ -6,6 +6,8 @@
 3. Simulation: every candidate on the terrain's selection seeds through an executor, the full grid or
    successive halving (:mod:`.halving`).
 4. Selection: the highest r_vxy, ties broken by the other metrics (:mod:`.selection`).
+5. Edge search (past the paper, ``LSSConfig.edge_rounds``): a winner on the edge of a located range is
+   compared with its neighbours one sampling interval beyond it (:mod:`.edge`).
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from typing import Any
 
 from quadrupedgpt.adaptation.cache import DecisionCache, decision_key
 from quadrupedgpt.adaptation.config import LSSConfig
+from quadrupedgpt.adaptation.edge import edge_moves, grown, neighbours
 from quadrupedgpt.adaptation.errors import AdaptationError
 from quadrupedgpt.adaptation.executors import Executor, Progress
 from quadrupedgpt.adaptation.halving import HalvingConfig, HalvingResult, successive_halving
@@ -33,7 +36,13 @@ log = logging.getLogger(__name__)
 
 @dataclass
 class LSSDecision:
-    """What LSS decided and what it cost. ``metrics`` are the winner's selection-seed metrics."""
+    """What LSS decided and what it cost. ``metrics`` are the winner's selection-seed metrics.
+
+    ``winner`` is the final choice; ``grid_winner``, ``grid_metrics`` and ``grid_simulated_steps`` are
+    the located grid's own winner and cost, before edge search (the paper's LSS). ``winner_index``,
+    ``rungs`` and ``top`` describe the grid. ``edge_search`` has one entry per round: the moves tried,
+    the neighbours, their best and whether it was adopted. ``simulated_steps`` counts both stages.
+    """
 
     terrain: str
     description: str
@@ -52,6 +61,10 @@ class LSSDecision:
     rungs: list[dict[str, int]] = field(default_factory=list)
     top: list[dict[str, Any]] = field(default_factory=list)
     cached: bool = False
+    grid_winner: dict[str, Any] = field(default_factory=dict)
+    grid_metrics: dict[str, float] = field(default_factory=dict)
+    grid_simulated_steps: int = 0
+    edge_search: list[dict[str, Any]] = field(default_factory=list)
 
     @property
     def params(self) -> BehaviorParams:
@@ -116,8 +129,10 @@ def run_lss(terrain: str | Terrain, reasoner: Reasoner, executor: Executor, conf
             description: str | None = None, image: ImageInput | None = None,
             cache: DecisionCache | None = None, progress: Progress | None = None,
             location: RangeLocation | None = None,
-            sim: Callable[[SimJob], SimOutcome] = simulate) -> LSSDecision:
-    """Locate, sample, simulate and select. With a cache, a decision made before for the same terrain,
+            sim: Callable[[SimJob], SimOutcome] = simulate,
+            planned: Callable[[int], None] | None = None) -> LSSDecision:
+    """Locate, sample, simulate, select and search past the ranges' edges. ``planned`` is told the
+    episodes each edge-search round adds (the grid's are :func:`planned_jobs`). With a cache, a decision made before for the same terrain,
     description, reasoner, location, config and controller code is returned as it was stored."""
     t0 = time.perf_counter()
     config = config or LSSConfig()
@@ -159,18 +174,53 @@ def run_lss(terrain: str | Terrain, reasoner: Reasoner, executor: Executor, conf
             **{k: round(v, 3) for k, v in last.scores[i].metrics.items()}, "falls": last.scores[i].falls}
            for i in order]
     assert last.indices[select_best(list(last.scores), config.tie_tol)] == result.winner
+    winner, score, rounds = edge_search(terrain, candidates[result.winner], result.score, ranges, executor,
+                                        config, progress, sim, planned)
     decision = LSSDecision(
         terrain=terrain_label(terrain), description=description,
         levels={k: v.value for k, v in location.levels.items()}, gait=location.gait.value,
         fallback=dict(location.fallback), ranges={k: [float(a), float(b)] for k, (a, b) in ranges.items()},
-        n_candidates=len(candidates), winner=candidates[result.winner].to_dict(), winner_index=result.winner,
-        metrics=dict(result.score.metrics), falls=result.score.falls,
-        simulated_steps=result.simulated_steps,
+        n_candidates=len(candidates), winner=winner.to_dict(), winner_index=result.winner,
+        metrics=dict(score.metrics), falls=score.falls,
+        simulated_steps=result.simulated_steps + sum(r["simulated_steps"] for r in rounds),
         full_grid_steps=len(candidates) * len(seeds) * config.control_steps,
         wall_s=time.perf_counter() - t0,
         rungs=[{"steps": r.steps, "candidates": len(r.indices), "simulated_steps": sum(s.steps for s in r.scores)}
                for r in result.rungs],
-        top=top)
+        top=top, grid_winner=candidates[result.winner].to_dict(), grid_metrics=dict(result.score.metrics),
+        grid_simulated_steps=result.simulated_steps, edge_search=rounds)
     if key is not None and cache is not None:
         cache.put(key, decision.to_dict())
     return decision
+
+
+def edge_search(terrain: str | Terrain, winner: BehaviorParams, score: Score, ranges: dict[str, tuple[float, float]],
+                executor: Executor, config: LSSConfig, progress: Progress | None = None,
+                sim: Callable[[SimJob], SimOutcome] = simulate,
+                planned: Callable[[int], None] | None = None) -> tuple[BehaviorParams, Score, list[dict[str, Any]]]:
+    """Up to ``config.edge_rounds`` rounds of :mod:`.edge` from the grid's winner and its last-rung
+    score (same seeds and steps as the neighbours' last rung). Returns the winner, its score and a log."""
+    rounds: list[dict[str, Any]] = []
+    searched = dict(ranges)
+    for _ in range(config.edge_rounds):
+        moves = edge_moves(winner, searched)
+        if not moves:
+            break
+        near = neighbours(winner, moves)
+        if planned is not None:
+            planned(planned_jobs(len(near), config))
+        res = simulate_and_select(terrain, near, executor, config, progress, sim)
+        adopted = select_best([score, res.score], config.tie_tol) == 1     # a tie keeps the incumbent
+        best = near[res.winner]
+        rounds.append({"from": winner.to_dict(), "moves": {k: list(v) for k, v in moves.items()},
+                       "candidates": len(near), "simulated_steps": res.simulated_steps, "best": best.to_dict(),
+                       "best_metrics": {k: round(v, 3) for k, v in res.score.metrics.items()},
+                       "best_falls": res.score.falls, "adopted": adopted})
+        log.info("LSS %s: edge search over %s: best of %d neighbours r_vxy %.2f against %.2f (%s)",
+                 terrain_label(terrain), sorted(moves), len(near), res.score.metrics["r_vxy"],
+                 score.metrics["r_vxy"], "adopted" if adopted else "kept the winner")
+        if not adopted:
+            break
+        winner, score = best, res.score
+        searched = grown(searched, winner)
+    return winner, score, rounds

@@ -34,6 +34,9 @@ def add_lss_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--control-steps", type=int, default=250, help="episode length at 50 Hz")
     g.add_argument("--full-grid", action="store_true", help="simulate every candidate fully (no halving)")
     g.add_argument("--halving-keep", type=float, default=0.1, help="fraction kept at each halving rung")
+    g.add_argument("--edge-rounds", type=int, default=1,
+                   help="rounds of edge search one sampling interval past a range edge the winner sits on "
+                        "(0: inside the located ranges only, as the paper)")
     g.add_argument("--fallback", choices=["full", "medium"], default="full",
                    help="range searched for a parameter whose location fell back")
     g.add_argument("--cache-dir", default=None, help="reuse decisions stored here (per terrain + reasoner + config)")
@@ -42,13 +45,23 @@ def add_lss_arguments(p: argparse.ArgumentParser) -> None:
 def lss_config_from_args(args: argparse.Namespace) -> LSSConfig:
     if args.selection_seeds < 1:
         raise ConfigError("--selection-seeds must be >= 1")
+    if args.edge_rounds < 0:
+        raise ConfigError(f"--edge-rounds must be >= 0, got {args.edge_rounds}")
     halving = None if args.full_grid else halving_for(args.control_steps, args.halving_keep)
     return LSSConfig(control_steps=args.control_steps, selection_seeds=tuple(range(args.selection_seeds)),
-                     fallback=args.fallback, halving=halving)
+                     fallback=args.fallback, halving=halving, edge_rounds=args.edge_rounds)
 
 
 def executor_from_args(args: argparse.Namespace):
     return make_executor(ExecutorConfig(args.executor, args.workers, args.ray_address))
+
+
+def grow_bar(bar: tqdm):
+    """A ``planned`` callback for :func:`run_lss` that adds the episodes to ``bar``'s total."""
+    def more(n: int) -> None:
+        bar.total += n
+        bar.refresh()
+    return more
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -72,6 +85,12 @@ def report(d: LSSDecision) -> str:
     lines.append(f"candidates: {d.n_candidates}; simulated {d.simulated_steps} control steps "
                  f"({d.simulated_steps / max(1, d.full_grid_steps):.0%} of the full grid's {d.full_grid_steps})")
     lines += [f"  rung {r['steps']:4d} steps: {r['candidates']} candidates" for r in d.rungs]
+    if d.grid_winner and d.grid_winner != d.winner:
+        lines.append(f"grid winner: {json.dumps(d.grid_winner)}  r_vxy {d.grid_metrics['r_vxy']:.2f}")
+    for r in d.edge_search:
+        moves = ", ".join(f"{k} {'/'.join(f'{x:+g}' for x in v)}" for k, v in r["moves"].items())
+        lines.append(f"edge search ({moves}): {r['candidates']} neighbours, {r['simulated_steps']} steps, best "
+                     f"r_vxy {r['best_metrics']['r_vxy']:.2f}: " + ("adopted" if r["adopted"] else "winner kept"))
     lines.append(f"wall time: {d.wall_s:.1f} s ({steps_s:.0f} control steps/s)" + ("  [cached]" if d.cached else ""))
     lines.append(f"winner: {json.dumps(d.winner)}")
     lines.append("metrics (selection seeds): " + ", ".join(f"{k} {v:.2f}" for k, v in d.metrics.items())
@@ -91,13 +110,14 @@ def run(args: argparse.Namespace) -> int:
     total = planned_jobs(count_candidates(loc.ranges(config.fallback)) + int(config.centre_candidate), config)
     try:
         with tqdm(total=total, desc="LSS episodes", file=sys.stderr) as bar:
+            more = grow_bar(bar)
             if args.scene:
                 match, d = lss_for_scene(args.scene, reasoner, executor, config, args.image, cache, bar.update,
-                                         location=loc)
+                                         location=loc, planned=more)
                 print(f"scene matched to benchmark terrain {match.terrain}: {match.reason}")
             else:
                 d = run_lss(args.terrain, reasoner, executor, config, cache=cache, progress=bar.update,
-                            location=loc)
+                            location=loc, planned=more)
     finally:
         executor.close()
     print(report(d))

@@ -8,6 +8,7 @@
 | auto | the reasoner's numeric answer, samples averaged |
 | auto_prior | the same with the parameter explanations and examples of the "prior" prompt |
 | auto_lss | the LSS winner |
+| auto_lss_grid | the LSS winner before edge search: the located grid's own winner (the paper's LSS) |
 
 Ablation (paper Fig. "ablation"): ``sampling`` is LSS; ``determining`` lets the reasoner pick among
 the five level midpoints of each parameter, ``determining_range`` among the five quintile points of
@@ -69,13 +70,15 @@ METHODS: dict[str, Callable[[MethodContext], list[BehaviorParams]]] = {
     "auto": lambda ctx: [ctx.reasoner.predict_params(ctx.description).params],
     "auto_prior": lambda ctx: [ctx.reasoner.predict_params(ctx.description, prior=True).params],
     "auto_lss": lambda ctx: [ctx.lss().params],
+    "auto_lss_grid": lambda ctx: [BehaviorParams.from_dict(ctx.lss().grid_winner or ctx.lss().winner)],
     "determining": _determining,
     "determining_range": _determining_range,
 }
 LABELS = {"fixed": "Fixed", "random": "Random (stand-in for Manual)", "expert": "Expert", "auto": "Auto",
-          "auto_prior": "Auto+prior", "auto_lss": "Auto+LSS", "determining": "Determining",
+          "auto_prior": "Auto+prior", "auto_lss": "Auto+LSS",
+          "auto_lss_grid": "Auto+LSS, located ranges only", "determining": "Determining",
           "determining_range": "Determining (selected range)"}
-TABLE_METHODS = ("fixed", "random", "expert", "auto", "auto_prior", "auto_lss")
+TABLE_METHODS = ("fixed", "random", "expert", "auto", "auto_prior", "auto_lss_grid", "auto_lss")
 ABLATION_METHODS = {"sampling": "auto_lss", "determining": "determining", "determining_range": "determining_range"}
 
 

@@ -25,7 +25,12 @@ from quadrupedgpt.adaptation.cache import code_fingerprint
 from quadrupedgpt.adaptation.config import LSSConfig
 from quadrupedgpt.adaptation.executors import ExecutorConfig
 from quadrupedgpt.adaptation.lss import LSSDecision, describe, planned_jobs, run_lss
-from quadrupedgpt.adaptation.lss_cli import add_lss_arguments, executor_from_args, lss_config_from_args
+from quadrupedgpt.adaptation.lss_cli import (
+    add_lss_arguments,
+    executor_from_args,
+    grow_bar,
+    lss_config_from_args,
+)
 from quadrupedgpt.adaptation.methods import ABLATION_METHODS, METHODS, MethodContext, method_params
 from quadrupedgpt.adaptation.sampling import count_candidates
 from quadrupedgpt.adaptation.simulate import mean_metrics, score_candidates
@@ -80,7 +85,7 @@ def bench_terrain(terrain: str, args: argparse.Namespace, reasoner, executor, co
     bar.refresh()
     load = {"halving": os.getloadavg()[0]}
     decisions["halving"] = run_lss(terrain, reasoner, executor, config, description, progress=bar.update,
-                                   location=loc)
+                                   location=loc, planned=grow_bar(bar))
     sweep_rows: list[dict[str, Any]] = []
     correlation: dict[int, float] = {}
     if not args.no_full_grid and config.halving is not None:
@@ -119,10 +124,16 @@ def bench_terrain(terrain: str, args: argparse.Namespace, reasoner, executor, co
             "selection_seeds": list(config.selection_seeds)}
 
 
-def run(args: argparse.Namespace) -> int:
-    terrains = [t.strip() for t in args.terrains.split(",") if t.strip()]
+def terrain_list(text: str) -> list[str]:
+    """The comma-separated terrain names of ``--terrains``, each checked (an unknown one is a clear error)."""
+    terrains = [t.strip() for t in text.split(",") if t.strip()]
     for t in terrains:
         get_terrain(t)
+    return terrains
+
+
+def run(args: argparse.Namespace) -> int:
+    terrains = terrain_list(args.terrains)
     config = lss_config_from_args(args)
     reasoner = reasoner_from_args(args)
     backend = config_from_args(args).backend

@@ -50,8 +50,9 @@ def _checks(results: list[Result]) -> list[str]:
                  for m in ("auto", "fixed", "random")]
         d = res["decisions"]
         if "full_grid" in d:
-            gap = d["full_grid"]["metrics"]["r_vxy"] - d["halving"]["metrics"]["r_vxy"]
-            frac = d["halving"]["simulated_steps"] / max(1, d["full_grid"]["simulated_steps"])
+            h = d["halving"]      # its grid stage: edge search comes after, on candidates the grid lacks
+            gap = d["full_grid"]["metrics"]["r_vxy"] - (h.get("grid_metrics") or h["metrics"])["r_vxy"]
+            frac = (h.get("grid_simulated_steps") or h["simulated_steps"]) / max(1, d["full_grid"]["simulated_steps"])
             marks += [("yes" if gap <= 2.0 else "**no**") + f" ({gap:.2f} below)",
                       ("yes" if frac <= 1 / 3 else "**no**") + f" ({frac:.0%})"]
         else:
@@ -105,7 +106,7 @@ def _params(results: list[Result]) -> list[str]:
         levels = ", ".join(f"{k} {v}" + (" (fell back)" if k in d["fallback"] else "") for k, v in d["levels"].items())
         lines.append(f"- **{res['terrain']}** (the reasoner read {res['description']!r}): located {levels}; "
                      f"gait {d['gait']}")
-        for name in ("auto_lss", "full_grid_lss", "auto", "expert", "determining", "determining_range"):
+        for name in ("auto_lss", "auto_lss_grid", "full_grid_lss", "auto", "expert", "determining", "determining_range"):
             row = _row(res, name)
             if row is not None:
                 lines.append(f"  - {LABELS.get(name, 'LSS (full grid)')}: `{row['params'][0]}`")
@@ -130,8 +131,11 @@ def markdown(results: list[Result], meta: dict[str, Any], plot_name: str) -> str
              (f"**Random** is {meta['random_sets']} parameter sets drawn uniformly from the full range table "
               "(trot), averaged: it stands in for the paper's ten human tuners (\"Manual\"); no people tuned "
               "anything here. **Fixed**: every parameter at the middle of its full range. **Expert**: the "
-              f"shipped hand-tuned preset. **Auto+LSS**: successive halving ({schedule}); in parentheses its "
-              "gain over Random."), ""]
+              f"shipped hand-tuned preset. **Auto+LSS**: successive halving ({schedule})"
+              + (f", then up to {cfg['edge_rounds']} round(s) of edge search one sampling interval past a "
+                 "located range whose edge the winner sits on" if cfg.get("edge_rounds") else "")
+              + "; in parentheses its gain over Random. **Auto+LSS, located ranges only**: the same decision's "
+              "winner before edge search (the paper's LSS)."), ""]
     if meta["backend"] == "offline":
         lines += [("The offline reasoner's numbers are the midpoints of the levels it locates, so its Auto "
                    "and Auto+prior coincide and its Determining answers are those midpoints too: with this "

@@ -35,7 +35,7 @@ def full_grid(terrain: str, reasoner: Reasoner, executor: Executor, config: LSSC
               location: RangeLocation, progress: Progress | None = None) -> tuple[LSSDecision, np.ndarray, np.ndarray]:
     """The full-grid decision, the per-step r_vxy (candidates × seeds × steps, 0 after a fall) and the
     steps each episode ran (candidates × seeds)."""
-    config = replace(config, halving=None)
+    config = replace(config, halving=None, edge_rounds=0)   # the grid alone: halving is priced against it
     candidates = candidate_grid(location.ranges(config.fallback), location.gait)
     if config.centre_candidate:
         candidates = with_centre(candidates, location.ranges(config.fallback), location.gait)
