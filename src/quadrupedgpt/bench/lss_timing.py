@@ -99,7 +99,7 @@ def run(args: argparse.Namespace) -> int:
             executor.close()
         (out_dir / "lss_decisions" / f"{t}.json").write_text(json.dumps(d.to_dict(), indent=2))
         rows.append({"decision": d.to_dict(), "load": load})
-    meta = {"command": "quadrupedgpt bench lss-timing " + " ".join(shlex.quote(a) for a in sys.argv[3:]),
+    meta = {"command": " ".join(["quadrupedgpt bench lss-timing", *(shlex.quote(a) for a in sys.argv[3:])]),
             "config": config.to_dict(), "workers": workers, "raw_steps_per_s_per_core": raw,
             "code_fingerprint": code_fingerprint()}
     text = markdown(rows, meta)
