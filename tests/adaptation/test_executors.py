@@ -30,7 +30,7 @@ def test_local_pool_matches_serial(local_result):
     serial = simulate_and_select("upward_stairs", CANDIDATES, make_executor(ExecutorConfig(workers=1)), CONFIG)
     assert serial.winner == local_result.winner
     for a, b in zip(serial.rungs[0].scores, local_result.rungs[0].scores):
-        assert a.metrics == pytest.approx(b.metrics, abs=1e-6)   # same episodes (to rounding) in any process
+        assert a.metrics == b.metrics      # the same episodes, bit for bit, in any process
     # every candidate on both seeds, each episode at most 40 steps
     assert local_result.simulated_steps <= 4 * 2 * 40
 
@@ -46,7 +46,7 @@ def test_ray_gives_the_same_winner(local_result):
             ray.shutdown()
     assert res.winner == local_result.winner
     for a, b in zip(res.rungs[0].scores, local_result.rungs[0].scores):
-        assert a.metrics == pytest.approx(b.metrics, abs=1e-6)
+        assert a.metrics == b.metrics
 
 
 def test_simulate_reports_steps_and_per_step_reward():

@@ -19,7 +19,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import proxsuite
+
+from quadrupedgpt.locomotion.qp import proxqp
 
 GRAVITY = 9.81
 
@@ -160,7 +161,7 @@ class ConvexMPC:
             C[rows[:, :, None], (3 * np.arange(len(cols)))[:, None, None] + np.arange(3)] = pyramids
         lo = np.tile([-cfg.mu * cfg.f_max_n, -cfg.mu * cfg.f_max_n, cfg.f_min_n], len(cols))
         hi = np.tile([cfg.mu * cfg.f_max_n, cfg.mu * cfg.f_max_n, cfg.f_max_n], len(cols))
-        qp = proxsuite.proxqp.dense.QP(nv, 0, C.shape[0], True)
+        qp = proxqp.dense.QP(nv, 0, C.shape[0], True)
         qp.settings.eps_abs = 1e-3
         qp.settings.max_iter = cfg.qp_max_iter
         qp.settings.verbose = False
@@ -168,7 +169,7 @@ class ConvexMPC:
                 compute_preconditioner=False)
         qp.solve()
         u = qp.results.x
-        if qp.results.info.status != proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED or not np.all(np.isfinite(u)):
+        if qp.results.info.status != proxqp.QPSolverOutput.PROXQP_SOLVED or not np.all(np.isfinite(u)):
             # keep the last good forces for the feet that still stand rather than act on garbage
             self.failures += 1
             self.next_forces = self.last_forces * contact[min(1, n - 1)][:, None]
