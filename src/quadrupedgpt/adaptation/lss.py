@@ -103,6 +103,11 @@ def planned_jobs(n_candidates: int, config: LSSConfig) -> int:
     return total
 
 
+def grid_size(location: RangeLocation, config: LSSConfig) -> int:
+    """Candidates LSS samples for ``location`` under ``config`` (the grid, and its centre if enabled)."""
+    return count_candidates(location.ranges(config.fallback)) + int(config.centre_candidate)
+
+
 def reasoner_identity(reasoner: Reasoner) -> dict[str, Any]:
     cfg = getattr(reasoner, "config", None)
     return {"name": reasoner.name, "model": getattr(cfg, "model", None) if reasoner.name != "offline" else None,

@@ -17,8 +17,7 @@ from quadrupedgpt.adaptation.bridge import lss_for_scene
 from quadrupedgpt.adaptation.cache import DecisionCache
 from quadrupedgpt.adaptation.config import LSSConfig, halving_for
 from quadrupedgpt.adaptation.executors import EXECUTORS, ExecutorConfig, make_executor
-from quadrupedgpt.adaptation.lss import LSSDecision, describe, planned_jobs, run_lss
-from quadrupedgpt.adaptation.sampling import count_candidates
+from quadrupedgpt.adaptation.lss import LSSDecision, describe, grid_size, planned_jobs, run_lss
 from quadrupedgpt.errors import ConfigError
 from quadrupedgpt.reasoning.cli_args import add_reasoner_arguments, reasoner_from_args
 from quadrupedgpt.terrain import TERRAIN_NAMES, get_terrain
@@ -107,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
     if args.terrain:
         get_terrain(args.terrain)
     loc = reasoner.locate_ranges(description, args.image)
-    total = planned_jobs(count_candidates(loc.ranges(config.fallback)) + int(config.centre_candidate), config)
+    total = planned_jobs(grid_size(loc, config), config)
     try:
         with tqdm(total=total, desc="LSS episodes", file=sys.stderr) as bar:
             more = grow_bar(bar)

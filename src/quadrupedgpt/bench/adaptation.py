@@ -24,7 +24,7 @@ from tqdm import tqdm
 from quadrupedgpt.adaptation.cache import code_fingerprint
 from quadrupedgpt.adaptation.config import LSSConfig
 from quadrupedgpt.adaptation.executors import ExecutorConfig
-from quadrupedgpt.adaptation.lss import LSSDecision, describe, planned_jobs, run_lss
+from quadrupedgpt.adaptation.lss import LSSDecision, describe, grid_size, planned_jobs, run_lss
 from quadrupedgpt.adaptation.lss_cli import (
     add_lss_arguments,
     executor_from_args,
@@ -32,7 +32,6 @@ from quadrupedgpt.adaptation.lss_cli import (
     lss_config_from_args,
 )
 from quadrupedgpt.adaptation.methods import ABLATION_METHODS, METHODS, MethodContext, method_params
-from quadrupedgpt.adaptation.sampling import count_candidates
 from quadrupedgpt.adaptation.simulate import mean_metrics, score_candidates
 from quadrupedgpt.bench.adaptation_report import ablation_plot, markdown
 from quadrupedgpt.bench.adaptation_sweep import SCHEDULES, full_grid, rank_correlation, sweep
@@ -80,7 +79,7 @@ def bench_terrain(terrain: str, args: argparse.Namespace, reasoner, executor, co
     ctx = MethodContext(terrain, description, reasoner, lss=lambda: decisions["halving"],
                         random_sets=args.random_sets, random_seed=zlib.crc32(terrain.encode()) % 10_000)
     loc = reasoner.locate_ranges(description)
-    n = count_candidates(loc.ranges(config.fallback)) + int(config.centre_candidate)
+    n = grid_size(loc, config)
     bar.total += planned_jobs(n, config)
     bar.refresh()
     load = {"halving": os.getloadavg()[0]}

@@ -75,17 +75,20 @@ def controller_config(overrides: dict | str | None) -> MPCControllerConfig:
     return dataclasses.replace(MPCControllerConfig(), **over)
 
 
-def _one(job: tuple[str, str, int, dict | None]) -> dict:
-    terrain_name, params, seed, overrides = job
+def _one(job: tuple[str, str, int, MPCControllerConfig | None]) -> dict:
+    terrain_name, params, seed, controller = job
     terrain = get_terrain(terrain_name, seed=seed)
-    cfg = EpisodeConfig(crossing_steps=250, controller=None if overrides is None else controller_config(overrides))
+    cfg = EpisodeConfig(crossing_steps=250, controller=controller)
     r = run_episode(terrain, resolve_params(params, terrain_name), seed, cfg)
     return r.summary()
 
 
 def evaluate(terrains: list[str], params: str, seeds: int, workers: int, first_seed: int = 0,
-             controller: dict | None = None) -> dict[str, dict]:
-    jobs = [(t, params, s, controller) for t in terrains for s in range(first_seed, first_seed + seeds)]
+             controller: dict | str | None = None) -> dict[str, dict]:
+    """``controller``: MPCControllerConfig overrides (see :func:`controller_config`), checked before any
+    episode runs."""
+    cfg = None if controller is None else controller_config(controller)
+    jobs = [(t, params, s, cfg) for t in terrains for s in range(first_seed, first_seed + seeds)]
     with ProcessPoolExecutor(max_workers=max(1, workers)) as pool:
         results = list(tqdm(pool.map(_one, jobs), total=len(jobs), desc="episodes", file=sys.stderr))
     table: dict[str, dict] = {}
@@ -120,16 +123,12 @@ def run(args: argparse.Namespace) -> int:
         resolve_params(args.params, t)
     if args.seeds < 1 or args.first_seed < 0:
         raise ConfigError(f"--seeds must be >= 1 and --first-seed >= 0, got {args.seeds} and {args.first_seed}")
-    controller = None
-    if args.controller is not None:
-        controller_config(args.controller)       # validates before any work starts
-        controller = json.loads(args.controller)
-    table = evaluate(terrains, args.params, args.seeds, args.workers, args.first_seed, controller)
+    table = evaluate(terrains, args.params, args.seeds, args.workers, args.first_seed, args.controller)
     command = "quadrupedgpt bench locomotion " + " ".join(shlex.quote(a) for a in sys.argv[3:])
     text = markdown(table, args.params, command.strip())
     print(text)
     label = args.params if args.params in ("expert", "fixed", "default") else "custom"
-    if controller is not None:
+    if args.controller is not None:
         label += "_controller"
     out = Path(args.out_dir) / f"locomotion_{label}.md"
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -21,14 +21,13 @@ from tqdm import tqdm
 
 from quadrupedgpt.adaptation.cache import code_fingerprint
 from quadrupedgpt.adaptation.executors import ExecutorConfig
-from quadrupedgpt.adaptation.lss import planned_jobs, run_lss
+from quadrupedgpt.adaptation.lss import grid_size, planned_jobs, run_lss
 from quadrupedgpt.adaptation.lss_cli import (
     add_lss_arguments,
     executor_from_args,
     grow_bar,
     lss_config_from_args,
 )
-from quadrupedgpt.adaptation.sampling import count_candidates
 from quadrupedgpt.bench.adaptation import PAPER_TERRAINS, raw_physics_steps_per_s, terrain_list
 from quadrupedgpt.reasoning.cli_args import add_reasoner_arguments, reasoner_from_args
 
@@ -92,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
         executor = executor_from_args(args)
         load = _load()
         try:
-            total = planned_jobs(count_candidates(loc.ranges(config.fallback)) + int(config.centre_candidate), config)
+            total = planned_jobs(grid_size(loc, config), config)
             with tqdm(total=total, desc=f"LSS {t}", file=sys.stderr) as bar:
                 d = run_lss(t, reasoner, executor, config, progress=bar.update, location=loc, planned=grow_bar(bar))
         finally:
