@@ -4,12 +4,13 @@ neighbours, and the pipeline walking to an optimum the reasoner's ranges missed 
 import pytest
 
 from quadrupedgpt.adaptation.config import LSSConfig
-from quadrupedgpt.adaptation.edge import edge_moves, grown, neighbours
+from quadrupedgpt.adaptation.edge import changes, edge_moves, grown, neighbours
 from quadrupedgpt.adaptation.executors import ExecutorConfig, make_executor
 from quadrupedgpt.adaptation.halving import HalvingConfig
-from quadrupedgpt.adaptation.lss import planned_jobs, run_lss
+from quadrupedgpt.adaptation.lss import edge_config, planned_jobs, run_lss
 from quadrupedgpt.adaptation.simulate import SimJob, SimOutcome
 from quadrupedgpt.behavior import PARAM_SPECS, BehaviorParams
+from quadrupedgpt.errors import ConfigError
 from quadrupedgpt.reasoning import make_reasoner
 
 SERIAL = make_executor(ExecutorConfig(workers=1))
@@ -95,15 +96,40 @@ def test_edge_search_walks_out_of_the_located_range(rounds, freq, width):
     adopted = [r["adopted"] for r in d.edge_search]
     # every round that improves is adopted; the search stops at the first that does not (or at the limit)
     assert adopted == [True] * min(rounds, 3) + ([False] if rounds > 3 else [])
-    # every round moves the frequency and the width up (3 neighbours): the winner stays on the top edge
-    # of both grown ranges; the width's move to 0.36 m never pays
-    for r in d.edge_search:
-        assert r["moves"] == {"step_freq_hz": [0.2], "stance_width_m": [0.05]} and r["candidates"] == 3
+    # round 1 moves the frequency and the width up (3 neighbours) and adopts both moves, (2.6, 0.31);
+    # round 2 follows both moves (3 neighbours) and adopts the frequency's alone, (2.8, 0.31): the width's
+    # move to 0.36 m never pays; from then on only the frequency moves (1 neighbour)
+    expected = [({"step_freq_hz": [0.2], "stance_width_m": [0.05]}, 3)] * 2 + [({"step_freq_hz": [0.2]}, 1)] * 2
+    for r, (moves, n) in zip(d.edge_search, expected, strict=False):
+        assert r["moves"] == moves and r["candidates"] == n
         assert r["best"]["stance_width_m"] == 0.31
-    # cost: the grid's, then each round's neighbours through the same schedule; the bar was told
+    # cost: the grid's, then each round's neighbours through edge search's schedule; the bar was told
     assert d.simulated_steps == d.grid_simulated_steps + sum(r["simulated_steps"] for r in d.edge_search)
     assert len(jobs) == planned_jobs(d.n_candidates, cfg) + sum(extra)
-    assert extra == [planned_jobs(r["candidates"], cfg) for r in d.edge_search]
+    assert extra == [planned_jobs(r["candidates"], edge_config(cfg)) for r in d.edge_search]
+
+
+def test_neighbours_keep_a_third_past_the_early_rung():
+    cfg = LSSConfig(control_steps=100, halving=HALVING)
+    near = edge_config(cfg).halving
+    assert near.rungs == HALVING.rungs and near.early_seeds == HALVING.early_seeds
+    # the grid keeps a tenth (at least 2): 2 of 15; the neighbours a third (at least 3): 5 of 15, 3 of 7
+    assert HALVING.survivors(15) == 2 and near.survivors(15) == 5 and near.survivors(7) == 3
+    assert near.survivors(31) == 11
+    assert edge_config(LSSConfig(halving=None)).halving is None
+    with pytest.raises(ConfigError, match="edge_keep"):
+        LSSConfig(edge_keep=1.0)
+
+
+def test_follow_up_moves_keep_the_direction_of_the_last_change():
+    w = params(step_freq_hz=2.6, stance_width_m=0.24)
+    grown_ranges = grown(UNEVEN, w)
+    came = changes(params(step_freq_hz=2.4, stance_width_m=0.29), w)
+    assert came == {"step_freq_hz": 0.2, "stance_width_m": -0.05}
+    assert edge_moves(w, grown_ranges, came) == {"step_freq_hz": (0.2,), "stance_width_m": (-0.05,)}
+    # a parameter that did not move is not searched again; one on an edge that moved the other way neither
+    assert edge_moves(w, grown_ranges, {"step_freq_hz": 0.2}) == {"step_freq_hz": (0.2,)}
+    assert edge_moves(w, grown_ranges, {"stance_width_m": 0.05}) == {}
 
 
 def test_a_tie_keeps_the_grids_winner():

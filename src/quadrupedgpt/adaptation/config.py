@@ -22,7 +22,8 @@ class LSSConfig:
     rarely contains and which is what the reasoner's own numeric answer would be, is a candidate too.
     ``edge_rounds`` (past the paper): how many times edge search may look one sampling interval past a
     located range whose edge the winner sits on (:mod:`.edge`); 0 samples inside the ranges only, as
-    the paper does.
+    the paper does. ``edge_keep``: the fraction of neighbours that survive edge search's early rung
+    (at least three).
     """
 
     control_steps: int = 250
@@ -33,6 +34,7 @@ class LSSConfig:
     max_candidates: int = 5000
     centre_candidate: bool = True
     edge_rounds: int = 1
+    edge_keep: float = 1 / 3
 
     def __post_init__(self) -> None:
         if self.control_steps < 1:
@@ -44,6 +46,8 @@ class LSSConfig:
         if self.halving is not None and self.halving.rungs[-1] != self.control_steps:
             raise ConfigError(f"the last halving rung ({self.halving.rungs[-1]}) must equal control_steps "
                               f"({self.control_steps})")
+        if not 0.0 < self.edge_keep < 1.0:
+            raise ConfigError(f"edge_keep must be in (0, 1), got {self.edge_keep}")
         if self.edge_rounds < 0:
             raise ConfigError(f"edge_rounds must be >= 0, got {self.edge_rounds}")
         if self.tie_tol < 0 or self.max_candidates < 1:

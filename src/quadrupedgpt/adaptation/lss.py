@@ -15,12 +15,12 @@ from __future__ import annotations
 import logging
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 from quadrupedgpt.adaptation.cache import DecisionCache, decision_key
 from quadrupedgpt.adaptation.config import LSSConfig
-from quadrupedgpt.adaptation.edge import edge_moves, grown, neighbours
+from quadrupedgpt.adaptation.edge import changes, edge_moves, grown, neighbours
 from quadrupedgpt.adaptation.errors import AdaptationError
 from quadrupedgpt.adaptation.executors import Executor, Progress
 from quadrupedgpt.adaptation.halving import HalvingConfig, HalvingResult, successive_halving
@@ -98,7 +98,10 @@ def planned_jobs(n_candidates: int, config: LSSConfig) -> int:
     h = config.halving
     total, n = 0, n_candidates
     for i, _ in enumerate(h.rungs):
-        total += n * h.seeds_used(i + 1 < len(h.rungs), k)
+        early = i + 1 < len(h.rungs)
+        if early and n == 1:
+            continue                      # as successive halving: a lone candidate runs the last rung only
+        total += n * h.seeds_used(early, k)
         n = h.survivors(n)
     return total
 
@@ -199,6 +202,15 @@ def run_lss(terrain: str | Terrain, reasoner: Reasoner, executor: Executor, conf
     return decision
 
 
+def edge_config(config: LSSConfig) -> LSSConfig:
+    """``config`` as edge search simulates neighbours with: the early rung keeps ``edge_keep`` of them
+    (at least three) instead of the grid's fraction."""
+    if config.halving is None:
+        return config
+    h = config.halving
+    return replace(config, halving=replace(h, keep=max(h.keep, config.edge_keep), min_keep=max(h.min_keep, 3)))
+
+
 def edge_search(terrain: str | Terrain, winner: BehaviorParams, score: Score, ranges: dict[str, tuple[float, float]],
                 executor: Executor, config: LSSConfig, progress: Progress | None = None,
                 sim: Callable[[SimJob], SimOutcome] = simulate,
@@ -207,14 +219,16 @@ def edge_search(terrain: str | Terrain, winner: BehaviorParams, score: Score, ra
     score (same seeds and steps as the neighbours' last rung). Returns the winner, its score and a log."""
     rounds: list[dict[str, Any]] = []
     searched = dict(ranges)
+    directions: dict[str, float] | None = None
+    near_config = edge_config(config)
     for _ in range(config.edge_rounds):
-        moves = edge_moves(winner, searched)
+        moves = edge_moves(winner, searched, directions)
         if not moves:
             break
         near = neighbours(winner, moves)
         if planned is not None:
-            planned(planned_jobs(len(near), config))
-        res = simulate_and_select(terrain, near, executor, config, progress, sim)
+            planned(planned_jobs(len(near), near_config))
+        res = simulate_and_select(terrain, near, executor, near_config, progress, sim)
         adopted = select_best([score, res.score], config.tie_tol) == 1     # a tie keeps the incumbent
         best = near[res.winner]
         rounds.append({"from": winner.to_dict(), "moves": {k: list(v) for k, v in moves.items()},
@@ -226,6 +240,7 @@ def edge_search(terrain: str | Terrain, winner: BehaviorParams, score: Score, ra
                  score.metrics["r_vxy"], "adopted" if adopted else "kept the winner")
         if not adopted:
             break
+        directions = changes(winner, best)
         winner, score = best, res.score
         searched = grown(searched, winner)
     return winner, score, rounds
