@@ -54,6 +54,8 @@ def test_reach_the_lawn_by_bypassing_the_stairs_through_the_skill_runner():
     assert stairs.distance(_dense(walked)).min() >= 0.2       # round the stairs, not over them
     assert walked[:, 1].min() < stairs.polygon[:, 1].min()   # through the southern passage
     assert decided[0] == "flat" and runner.posture() is Posture.STANDING
+    # the walk ends on all four feet (not on one diagonal pair mid-trot), ready for a posture change
+    assert runner.sim.state().foot_contact.all()
 
 
 def test_safely_find_the_table_goes_round_the_gravel_that_the_shortest_path_crosses():

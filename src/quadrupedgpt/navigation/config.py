@@ -15,7 +15,10 @@ class NavConfig:
     ``command_hz``: velocity commands (and gait checks) to the controller, which runs at the physics
     rate. The map is centred on the start and reaches ``map_margin_m`` past the world's farthest
     corner. ``perceptive``: the controller reads the world's height map (else it walks blind).
-    ``max_recoveries``: stand_up attempts after a fall before the episode fails."""
+    ``max_recoveries``: stand_up attempts after a fall before the episode fails. At the end the
+    controller walks in place for ``settle_s`` and then on, for at most ``feet_down_s``, until all four
+    feet touch: a trot stopped mid-step stands on one diagonal pair with the other swinging, and a
+    posture change from there can tip the robot over."""
 
     camera_hz: float = 5.0
     plan_every: int = 2
@@ -32,10 +35,14 @@ class NavConfig:
     terrain_lookahead_m: float = 0.25
     switch_dwell_s: float = 0.25
     settle_s: float = 0.4
+    feet_down_s: float = 0.5
     follow: FollowConfig = field(default_factory=FollowConfig)
-    # the navigator stops a little inside the success radius so that the ground truth agrees
-    navigator: NavigatorConfig = field(default_factory=lambda: NavigatorConfig(success_radius_m=0.42,
-                                                                               goal_radius_m=0.4))
+    # the navigator stops inside the success radius: its goal cells are the map's, a few cm off the
+    # ground truth, and a posture change after the walk moves the base (sitting: ~6 cm back). It plans to
+    # cells a little nearer than it stops; impassable goals leave the ring between the 0.3 m inflation
+    # and 0.37 m
+    navigator: NavigatorConfig = field(default_factory=lambda: NavigatorConfig(success_radius_m=0.4,
+                                                                               goal_radius_m=0.37))
     map_margin_m: float = 1.0
     edge_margin_m: float = 0.25
 
@@ -43,5 +50,7 @@ class NavConfig:
         if not 0 < self.camera_hz <= self.command_hz <= 200:
             raise ConfigError(f"need 0 < camera_hz <= command_hz <= 200 Hz, got {self.camera_hz}, "
                               f"{self.command_hz}")
+        if self.settle_s < 0 or self.feet_down_s < 0:
+            raise ConfigError(f"settle_s and feet_down_s must be >= 0, got {self.settle_s}, {self.feet_down_s}")
         if self.timeout_s <= 0 or self.plan_every < 1 or self.max_recoveries < 0:
             raise ConfigError("timeout_s must be > 0, plan_every >= 1 and max_recoveries >= 0")

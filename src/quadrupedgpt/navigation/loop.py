@@ -99,6 +99,17 @@ class NavigationLoop:
     def _pose(state: RobotState) -> Pose2D:
         return Pose2D(float(state.base_pos[0]), float(state.base_pos[1]), float(state.rpy[2]))
 
+    def _feet_down(self, max_s: float) -> bool:
+        """Walk in place, one physics step at a time, until all four feet touch (at most ``max_s``);
+        True when they do."""
+        sim = self.sim
+        for _ in range(round(max_s / sim.control_dt_s)):
+            if sim.state().foot_contact.all():
+                return True
+            if self.runner.drive(self._compute, sim.control_dt_s).fell:
+                return False
+        return bool(sim.state().foot_contact.all())
+
     # -- per physics step ------------------------------------------------------------------------
     def _compute(self, state: RobotState) -> np.ndarray:
         if self._k % self._substeps == 0:
@@ -202,5 +213,6 @@ class NavigationLoop:
         self.cmd[:] = 0.0
         if ending is not Ending.FELL and cfg.settle_s > 0:
             self.runner.drive(self._compute, cfg.settle_s)
+            self._feet_down(cfg.feet_down_s)
         return NavOutcome(ending, reason, sim.time_s, time.perf_counter() - t0_wall, frames, recoveries,
                           self.switches, last)
