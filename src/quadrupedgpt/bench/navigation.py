@@ -16,7 +16,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from quadrupedgpt.bench.navigation_episode import run_seed
-from quadrupedgpt.bench.navigation_report import aggregate, pictures, write_markdown
+from quadrupedgpt.bench.navigation_report import aggregate, output_stem, pictures, write_markdown
 from quadrupedgpt.errors import ConfigError
 from quadrupedgpt.navigation.config import NavConfig
 from quadrupedgpt.navigation.task import STRATEGIES
@@ -69,24 +69,31 @@ def run(args: argparse.Namespace) -> int:
             done(run_seed(seed, s, config, args.gaits, args.lss_cache_dir))
     summary = aggregate(results)
     args.out_dir.mkdir(parents=True, exist_ok=True)
-    path_json = args.json or args.out_dir / "navigation.json"
+    stem = output_stem(vars(args))
+    path_json = args.json or args.out_dir / f"{stem}.json"
     path_json.write_text(json.dumps({"config": {"timeout_s": args.timeout_s, "perceptive": not args.blind,
-                                                "workers": args.workers}, "summary": summary,
-                                     "episodes": results}, indent=1))
-    media = {} if args.no_media else pictures(args.out_dir, config)
-    md = write_markdown(args.out_dir / "navigation.md", summary, results, media, vars(args))
+                                                "workers": args.workers, "strategy": args.strategy,
+                                                "seed0": args.seed0, "gaits": args.gaits},
+                                     "summary": summary, "episodes": results}, indent=1))
+    # the pictures belong to the default run (both strategies, height map): a variant keeps them
+    media = {} if args.no_media or stem != "navigation" else pictures(args.out_dir, config)
+    md = write_markdown(args.out_dir / f"{stem}.md", summary, results, media, vars(args))
     print(md.read_text())
     ok = summary.get("costmap", {}).get("success_rate", 0.0) >= 0.9 if "costmap" in summary else True
     return 0 if ok else 1
 
 
 def _report_only(args: argparse.Namespace) -> int:
-    path_json = args.json or args.out_dir / "navigation.json"
+    stem = output_stem(vars(args))
+    path_json = args.json or args.out_dir / f"{stem}.json"
     data = json.loads(path_json.read_text())
     summary = aggregate(data["episodes"])
-    media = {p.stem.removeprefix("navigation_"): p.name for p in sorted(args.out_dir.glob("navigation_*"))
-             if p.suffix in (".png", ".mp4")}
-    md = write_markdown(args.out_dir / "navigation.md", summary, data["episodes"], media,
-                        {**vars(args), **data.get("config", {}), "worlds": len(data["episodes"]) // len(summary)})
+    config = data.get("config", {})
+    run_args = {**vars(args), **{k: v for k, v in config.items() if k != "perceptive"},
+                "blind": not config.get("perceptive", True), "worlds": len(data["episodes"]) // len(summary)}
+    media = {} if stem != "navigation" else {
+        p.stem.removeprefix("navigation_"): p.name for p in sorted(args.out_dir.glob("navigation_*"))
+        if p.suffix in (".png", ".mp4")}
+    md = write_markdown(args.out_dir / f"{stem}.md", summary, data["episodes"], media, run_args)
     print(md.read_text())
     return 0

@@ -75,11 +75,39 @@ def pictures(out_dir: Path, config: NavConfig) -> dict[str, str]:
     return media
 
 
+def output_stem(args: dict[str, Any]) -> str:
+    """File name stem of a run: ``navigation`` for the default (both strategies, height map), with
+    ``_blind`` and ``_<strategy>`` for the variants, so a variant never overwrites the default's files."""
+    stem = "navigation" + ("_blind" if args.get("blind") else "")
+    strategy = args.get("strategy") or "both"
+    return stem + (f"_{strategy}" if strategy != "both" else "")
+
+
+def command_line(args: dict[str, Any]) -> str:
+    """The ``bench navigation`` command that reproduces a run (its non-default options)."""
+    parts = ["quadrupedgpt bench navigation"]
+    if (args.get("strategy") or "both") != "both":
+        parts.append(f"--strategy {args['strategy']}")
+    parts.append(f"--worlds {args.get('worlds')}")
+    if args.get("seed0"):
+        parts.append(f"--seed0 {args['seed0']}")
+    parts.append(f"--workers {args.get('workers')}")
+    if args.get("timeout_s") not in (None, 60.0):
+        parts.append(f"--timeout-s {args['timeout_s']}")
+    if args.get("blind"):
+        parts.append("--blind")
+    if args.get("gaits") == "lss":
+        parts.append("--gaits lss")
+    return " ".join(parts)
+
+
 def write_markdown(path: Path, summary: dict[str, dict[str, Any]], results: Sequence[dict[str, Any]],
                    media: dict[str, str], args: dict[str, Any]) -> Path:
-    lines = ["# Navigation benchmark: navigate_to in closed loop", "",
-             (f"Command: `quadrupedgpt bench navigation --worlds {args.get('worlds')} --workers "
-              f"{args.get('workers')}`{' --blind' if args.get('blind') else ''}. Oracle segmenter, offline "
+    variant = ", ".join(([] if not args.get("blind") else ["blind controller (no height map)"])
+                        + ([f"{args['strategy']} strategy only"] if (args.get("strategy") or "both") != "both"
+                           else []))
+    lines = ["# Navigation benchmark: navigate_to in closed loop" + (f", {variant}" if variant else ""), "",
+             (f"Command: `{command_line(args)}`. Oracle segmenter, offline "
               f"reasoner, {'LSS decisions' if args.get('gaits') == 'lss' else 'expert gait presets'} per terrain, head camera 160x120 at 5 Hz, commands at 50 Hz, "
               f"MPC at 200 Hz physics; timeout {args.get('timeout_s')} s. Machine: {platform.machine()}, "
               f"{args.get('workers')} worker process(es) on a shared machine. Real-time factor: simulated "
