@@ -133,7 +133,9 @@ def markdown(results: list[Result], meta: dict[str, Any], plot_name: str) -> str
               "anything here. **Fixed**: every parameter at the middle of its full range. **Expert**: the "
               f"shipped hand-tuned preset. **Auto+LSS**: successive halving ({schedule})"
               + (f", then up to {cfg['edge_rounds']} round(s) of edge search one sampling interval past a "
-                 "located range whose edge the winner sits on" if cfg.get("edge_rounds") else "")
+                 "located range whose edge the winner sits on"
+                 + (f" (the same schedule, keeping {cfg['edge_keep']:.2g} of the neighbours past the early rung)"
+                    if cfg.get("edge_keep") else "") if cfg.get("edge_rounds") else "")
               + "; in parentheses its gain over Random. **Auto+LSS, located ranges only**: the same decision's "
               "winner before edge search (the paper's LSS)."), ""]
     if meta["backend"] == "offline":
