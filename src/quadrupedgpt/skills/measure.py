@@ -4,6 +4,11 @@ Heights are above the ground under the robot (``ground_z``). Pitch is positive n
 convention), so a sitting Go2 has negative pitch. :func:`classify_posture` names the posture from these
 numbers alone, so the skill runner checks preconditions and outcomes against the body, not against
 what it last asked for.
+
+"Level" is judged against the ground under the feet: the plane through the feet in contact (three or
+more; horizontal otherwise), whose slope is ``support_roll_rad`` / ``support_pitch_rad`` in the body's
+heading frame. A robot standing with its front feet up on a step is level on its support, pitched
+against gravity; a support steeper than ``PostureThresholds.max_support_slope_rad`` is never level.
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ class PostureThresholds:
     sit_max_rear_height_m: float = 0.20   # the rear end of the base, above the ground
     crouch_max_height_m: float = 0.20
     fallen_tilt_rad: float = 1.0
+    max_support_slope_rad: float = 0.4
 
 
 @dataclass(frozen=True)
@@ -44,28 +50,65 @@ class BodyMeasure:
     front_height_m: float
     foot_heights_m: np.ndarray
     tilt_rad: float
+    support_roll_rad: float = 0.0
+    support_pitch_rad: float = 0.0
 
     @classmethod
     def of(cls, state: RobotState, ground_z: float = 0.0) -> BodyMeasure:
         R = state.base_rot
         rear = state.base_pos + R @ np.array([-BASE_HALF_LENGTH_M, 0.0, 0.0])
         front = state.base_pos + R @ np.array([BASE_HALF_LENGTH_M, 0.0, 0.0])
-        roll, pitch, _ = state.rpy
+        roll, pitch, yaw = state.rpy
+        s_roll, s_pitch = support_slope(state.foot_pos[state.foot_contact], float(yaw))
         return cls(time_s=float(state.time_s), height_m=float(state.base_pos[2] - ground_z),
                    roll_rad=float(roll), pitch_rad=float(pitch),
                    rear_height_m=float(rear[2] - ground_z), front_height_m=float(front[2] - ground_z),
                    foot_heights_m=state.foot_pos[:, 2] - go2.FOOT_RADIUS_M - ground_z,
-                   tilt_rad=float(np.arccos(np.clip(R[2, 2], -1.0, 1.0))))
+                   tilt_rad=float(np.arccos(np.clip(R[2, 2], -1.0, 1.0))),
+                   support_roll_rad=s_roll, support_pitch_rad=s_pitch)
 
     def as_dict(self) -> dict[str, float | list[float]]:
         return {"height_m": round(self.height_m, 4), "roll_rad": round(self.roll_rad, 4),
                 "pitch_rad": round(self.pitch_rad, 4), "rear_height_m": round(self.rear_height_m, 4),
                 "front_height_m": round(self.front_height_m, 4),
-                "foot_heights_m": [round(float(h), 4) for h in self.foot_heights_m]}
+                "foot_heights_m": [round(float(h), 4) for h in self.foot_heights_m],
+                "support_roll_rad": round(self.support_roll_rad, 4),
+                "support_pitch_rad": round(self.support_pitch_rad, 4)}
+
+    @property
+    def relative_roll_rad(self) -> float:
+        """Roll against the support plane."""
+        return self.roll_rad - self.support_roll_rad
+
+    @property
+    def relative_pitch_rad(self) -> float:
+        """Pitch against the support plane."""
+        return self.pitch_rad - self.support_pitch_rad
+
+
+def support_slope(feet_xyz: np.ndarray, yaw: float) -> tuple[float, float]:
+    """(roll, pitch) a body heading ``yaw`` would have lying parallel to the plane through ``feet_xyz``
+    (world frame, k x 3): roll positive with the left side up, pitch positive nose down. Fewer than
+    three feet, or feet on a line, give (0, 0)."""
+    p = np.asarray(feet_xyz, dtype=float).reshape(-1, 3)
+    if len(p) < 3:
+        return 0.0, 0.0
+    c, s = np.cos(yaw), np.sin(yaw)
+    fwd = p[:, 0] * c + p[:, 1] * s            # along the heading
+    left = -p[:, 0] * s + p[:, 1] * c          # to its left
+    a = np.column_stack([np.ones(len(p)), fwd, left])
+    if np.linalg.matrix_rank(a) < 3:
+        return 0.0, 0.0
+    _, dz_fwd, dz_left = np.linalg.lstsq(a, p[:, 2], rcond=None)[0]
+    return float(np.arctan(dz_left)), float(-np.arctan(dz_fwd))
 
 
 def is_level(m: BodyMeasure, th: PostureThresholds = PostureThresholds()) -> bool:
-    return abs(m.roll_rad) < th.level_max_tilt_rad and abs(m.pitch_rad) < th.level_max_tilt_rad
+    """Level on its support (see the module's docstring)."""
+    tol = th.level_max_tilt_rad
+    return (abs(m.relative_roll_rad) < tol and abs(m.relative_pitch_rad) < tol
+            and abs(m.support_roll_rad) <= th.max_support_slope_rad
+            and abs(m.support_pitch_rad) <= th.max_support_slope_rad)
 
 
 def is_standing(m: BodyMeasure, th: PostureThresholds = PostureThresholds()) -> bool:

@@ -40,7 +40,8 @@ class SkillChecks:
     """Success thresholds (m, rad)."""
 
     stand_min_height_m: float = 0.26
-    level_tol_rad: float = 0.08
+    level_tol_rad: float = 0.08          # against the feet's support plane (skills.measure)
+    max_support_slope_rad: float = 0.4
     squat_max_height_m: float = 0.18
     paw_min_height_m: float = 0.08
     shake_min_amplitude_rad: float = 0.12
@@ -56,7 +57,10 @@ def _fail_on_fall(log: MotionLog) -> Outcome | None:
 
 
 def _level(m: BodyMeasure) -> bool:
-    return abs(m.roll_rad) <= CHECKS.level_tol_rad and abs(m.pitch_rad) <= CHECKS.level_tol_rad
+    """Level on the support plane of the feet (``measure``'s docstring), to the skills' tolerance."""
+    tol = CHECKS.level_tol_rad
+    return (abs(m.relative_roll_rad) <= tol and abs(m.relative_pitch_rad) <= tol
+            and max(abs(m.support_roll_rad), abs(m.support_pitch_rad)) <= CHECKS.max_support_slope_rad)
 
 
 def sit_down(r: SimSkillRunner, call: SkillCall) -> Outcome:
