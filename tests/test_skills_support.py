@@ -42,7 +42,11 @@ def test_support_slope_by_hand():
 
 def test_level_on_the_support_not_against_gravity():
     def measure(pitch: float, support_pitch: float) -> BodyMeasure:
-        return BodyMeasure(0.0, 0.30, 0.0, pitch, 0.3, 0.3, np.zeros(4), abs(pitch), 0.0, support_pitch)
+        # the four feet on a plane of that pitch (front feet up for a negative, nose-up pitch)
+        feet = FEET + np.column_stack([np.zeros((4, 2)), -np.tan(support_pitch) * FEET[:, 0]])
+        m = BodyMeasure(0.0, 0.30, 0.0, pitch, 0.3, 0.3, np.zeros(4), abs(pitch), feet, 0.0)
+        assert m.support_pitch_rad == pytest.approx(support_pitch) and m.support_roll_rad == pytest.approx(0.0)
+        return m
 
     th = PostureThresholds()
     on_step = measure(-0.16, -0.157)

@@ -75,19 +75,24 @@ def pictures(out_dir: Path, config: NavConfig) -> dict[str, str]:
     return media
 
 
+def _one_strategy(args: dict[str, Any]) -> str | None:
+    """The strategy a run was limited to (None: both)."""
+    strategy = args.get("strategy") or "both"
+    return None if strategy == "both" else strategy
+
+
 def output_stem(args: dict[str, Any]) -> str:
     """File name stem of a run: ``navigation`` for the default (both strategies, height map), with
     ``_blind`` and ``_<strategy>`` for the variants, so a variant never overwrites the default's files."""
-    stem = "navigation" + ("_blind" if args.get("blind") else "")
-    strategy = args.get("strategy") or "both"
-    return stem + (f"_{strategy}" if strategy != "both" else "")
+    strategy = _one_strategy(args)
+    return "navigation" + ("_blind" if args.get("blind") else "") + (f"_{strategy}" if strategy else "")
 
 
 def command_line(args: dict[str, Any]) -> str:
     """The ``bench navigation`` command that reproduces a run (its non-default options)."""
     parts = ["quadrupedgpt bench navigation"]
-    if (args.get("strategy") or "both") != "both":
-        parts.append(f"--strategy {args['strategy']}")
+    if (strategy := _one_strategy(args)) is not None:
+        parts.append(f"--strategy {strategy}")
     parts.append(f"--worlds {args.get('worlds')}")
     if args.get("seed0"):
         parts.append(f"--seed0 {args['seed0']}")
@@ -103,9 +108,9 @@ def command_line(args: dict[str, Any]) -> str:
 
 def write_markdown(path: Path, summary: dict[str, dict[str, Any]], results: Sequence[dict[str, Any]],
                    media: dict[str, str], args: dict[str, Any]) -> Path:
+    strategy = _one_strategy(args)
     variant = ", ".join(([] if not args.get("blind") else ["blind controller (no height map)"])
-                        + ([f"{args['strategy']} strategy only"] if (args.get("strategy") or "both") != "both"
-                           else []))
+                        + ([f"{strategy} strategy only"] if strategy else []))
     lines = ["# Navigation benchmark: navigate_to in closed loop" + (f", {variant}" if variant else ""), "",
              (f"Command: `{command_line(args)}`. Oracle segmenter, offline "
               f"reasoner, {'LSS decisions' if args.get('gaits') == 'lss' else 'expert gait presets'} per terrain, head camera 160x120 at 5 Hz, commands at 50 Hz, "

@@ -99,16 +99,13 @@ class NavigationLoop:
     def _pose(state: RobotState) -> Pose2D:
         return Pose2D(float(state.base_pos[0]), float(state.base_pos[1]), float(state.rpy[2]))
 
-    def _feet_down(self, max_s: float) -> bool:
-        """Walk in place, one physics step at a time, until all four feet touch (at most ``max_s``);
-        True when they do."""
+    def _feet_down(self, max_s: float) -> None:
+        """Walk in place, one physics step at a time, until all four feet touch (at most ``max_s``,
+        stopping at a fall)."""
         sim = self.sim
         for _ in range(round(max_s / sim.control_dt_s)):
-            if sim.state().foot_contact.all():
-                return True
-            if self.runner.drive(self._compute, sim.control_dt_s).fell:
-                return False
-        return bool(sim.state().foot_contact.all())
+            if sim.state().foot_contact.all() or self.runner.drive(self._compute, sim.control_dt_s).fell:
+                return
 
     # -- per physics step ------------------------------------------------------------------------
     def _compute(self, state: RobotState) -> np.ndarray:

@@ -13,7 +13,8 @@ against gravity; a support steeper than ``PostureThresholds.max_support_slope_ra
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -50,8 +51,8 @@ class BodyMeasure:
     front_height_m: float
     foot_heights_m: np.ndarray
     tilt_rad: float
-    support_roll_rad: float = 0.0
-    support_pitch_rad: float = 0.0
+    support_feet_xyz: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))   # feet in contact, world
+    yaw_rad: float = 0.0
 
     @classmethod
     def of(cls, state: RobotState, ground_z: float = 0.0) -> BodyMeasure:
@@ -59,13 +60,12 @@ class BodyMeasure:
         rear = state.base_pos + R @ np.array([-BASE_HALF_LENGTH_M, 0.0, 0.0])
         front = state.base_pos + R @ np.array([BASE_HALF_LENGTH_M, 0.0, 0.0])
         roll, pitch, yaw = state.rpy
-        s_roll, s_pitch = support_slope(state.foot_pos[state.foot_contact], float(yaw))
         return cls(time_s=float(state.time_s), height_m=float(state.base_pos[2] - ground_z),
                    roll_rad=float(roll), pitch_rad=float(pitch),
                    rear_height_m=float(rear[2] - ground_z), front_height_m=float(front[2] - ground_z),
                    foot_heights_m=state.foot_pos[:, 2] - go2.FOOT_RADIUS_M - ground_z,
                    tilt_rad=float(np.arccos(np.clip(R[2, 2], -1.0, 1.0))),
-                   support_roll_rad=s_roll, support_pitch_rad=s_pitch)
+                   support_feet_xyz=state.foot_pos[state.foot_contact], yaw_rad=float(yaw))
 
     def as_dict(self) -> dict[str, float | list[float]]:
         return {"height_m": round(self.height_m, 4), "roll_rad": round(self.roll_rad, 4),
@@ -75,15 +75,29 @@ class BodyMeasure:
                 "support_roll_rad": round(self.support_roll_rad, 4),
                 "support_pitch_rad": round(self.support_pitch_rad, 4)}
 
-    @property
-    def relative_roll_rad(self) -> float:
-        """Roll against the support plane."""
-        return self.roll_rad - self.support_roll_rad
+    # the support plane is fitted only when asked for: the skill runner measures every physics step,
+    # and only the posture checks read it
+    @cached_property
+    def _support(self) -> tuple[float, float]:
+        return support_slope(self.support_feet_xyz, self.yaw_rad)
 
     @property
-    def relative_pitch_rad(self) -> float:
-        """Pitch against the support plane."""
-        return self.pitch_rad - self.support_pitch_rad
+    def support_roll_rad(self) -> float:
+        return self._support[0]
+
+    @property
+    def support_pitch_rad(self) -> float:
+        return self._support[1]
+
+    @property
+    def tilt_on_support_rad(self) -> float:
+        """The larger of roll and pitch against the support plane."""
+        return max(abs(self.roll_rad - self.support_roll_rad), abs(self.pitch_rad - self.support_pitch_rad))
+
+    @property
+    def support_steepness_rad(self) -> float:
+        """The larger of the support plane's roll and pitch."""
+        return max(abs(self.support_roll_rad), abs(self.support_pitch_rad))
 
 
 def support_slope(feet_xyz: np.ndarray, yaw: float) -> tuple[float, float]:
@@ -105,10 +119,7 @@ def support_slope(feet_xyz: np.ndarray, yaw: float) -> tuple[float, float]:
 
 def is_level(m: BodyMeasure, th: PostureThresholds = PostureThresholds()) -> bool:
     """Level on its support (see the module's docstring)."""
-    tol = th.level_max_tilt_rad
-    return (abs(m.relative_roll_rad) < tol and abs(m.relative_pitch_rad) < tol
-            and abs(m.support_roll_rad) <= th.max_support_slope_rad
-            and abs(m.support_pitch_rad) <= th.max_support_slope_rad)
+    return m.tilt_on_support_rad < th.level_max_tilt_rad and m.support_steepness_rad <= th.max_support_slope_rad
 
 
 def is_standing(m: BodyMeasure, th: PostureThresholds = PostureThresholds()) -> bool:

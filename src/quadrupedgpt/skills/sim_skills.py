@@ -58,9 +58,7 @@ def _fail_on_fall(log: MotionLog) -> Outcome | None:
 
 def _level(m: BodyMeasure) -> bool:
     """Level on the support plane of the feet (``measure``'s docstring), to the skills' tolerance."""
-    tol = CHECKS.level_tol_rad
-    return (abs(m.relative_roll_rad) <= tol and abs(m.relative_pitch_rad) <= tol
-            and max(abs(m.support_roll_rad), abs(m.support_pitch_rad)) <= CHECKS.max_support_slope_rad)
+    return m.tilt_on_support_rad <= CHECKS.level_tol_rad and m.support_steepness_rad <= CHECKS.max_support_slope_rad
 
 
 def sit_down(r: SimSkillRunner, call: SkillCall) -> Outcome:
