@@ -18,7 +18,7 @@ def test_variants_get_their_own_stem_and_full_command():
     assert command_line(default) == "quadrupedgpt bench navigation --worlds 30 --workers 2"
     blind = {**default, "strategy": "nocost", "worlds": 15, "blind": True}
     assert output_stem(blind) == "navigation_blind_nocost"
-    assert command_line(blind) == "quadrupedgpt bench navigation --strategy nocost --worlds 15 --workers 2 --blind"
+    assert command_line(blind) == "quadrupedgpt bench navigation --strategy nocost --worlds 15 --workers 2 --ground blind"
     other = {**default, "seed0": 100, "timeout_s": 30.0, "gaits": "lss"}
     assert command_line(other) == ("quadrupedgpt bench navigation --worlds 30 --seed0 100 --workers 2 "
                                    "--timeout-s 30.0 --gaits lss")
@@ -32,5 +32,5 @@ def test_report_only_rewrites_the_variant_and_leaves_the_default(tmp_path):
     md = (tmp_path / "navigation_blind_nocost.md").read_text()
     episodes = json.loads((tmp_path / "navigation_blind_nocost.json").read_text())["episodes"]
     assert md.startswith("# Navigation benchmark: navigate_to in closed loop, blind controller")
-    assert f"--strategy nocost --worlds {len(episodes)} --workers" in md and "--blind`" in md
+    assert f"--strategy nocost --worlds {len(episodes)} --workers" in md and "--ground blind --state truth`" in md
     assert "## Pictures" not in md

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import mujoco
 import numpy as np
 import pytest
@@ -53,7 +55,8 @@ def test_registry_has_the_paper_terrains_and_flat():
 
 
 def test_slope_heights_at_known_points():
-    up = get_terrain("uphill_slope")  # slope -0.15, platform 0.6 m: a pit 0.15 * 3.7 m deep
+    # the benchmark slopes' nominal draws (a seed jitters the slope by +-0.03: tests/test_terrain_draws.py)
+    up = replace(get_terrain("uphill_slope"), slope=-0.15)  # platform 0.6 m: a pit 0.15 * 3.7 m deep
     assert up.start_height == pytest.approx(-0.555)
     x = np.array([0.0, 0.2, 0.3, 1.0, 2.0, 2.025, 3.0, 4.0, 5.0, -2.0, 0.0, 1.0, 2.0])
     y = np.array([0.0, -0.3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, -3.0, 3.0, 2.0])
@@ -62,7 +65,7 @@ def test_slope_heights_at_known_points():
     np.testing.assert_allclose(up.height_at(x, y), expected, atol=1e-12)
     # Rise over run along the robot's path: +0.15 m per metre walked outwards (uphill).
     assert up.height_at(3.0, 0.0) - up.height_at(2.0, 0.0) == pytest.approx(0.15)
-    down = get_terrain("downhill_slope")  # slope 0.4, platform 0.8 m: a peak 0.4 * 3.6 m high
+    down = replace(get_terrain("downhill_slope"), slope=0.4)  # platform 0.8 m: a peak 0.4 * 3.6 m high
     assert down.start_height == pytest.approx(1.44)
     assert down.height_at(1.0, 0.0) == pytest.approx(1.2)
     assert down.height_at(4.0, -2.0) == pytest.approx(0.0)
@@ -71,7 +74,8 @@ def test_slope_heights_at_known_points():
 
 @pytest.mark.parametrize(("name", "height"), [("upward_stairs", -0.1), ("downward_stairs", 0.1)])
 def test_benchmark_stairs_steps(name, height):
-    stairs = get_terrain(name)
+    # the nominal stairs (a seed jitters treads and risers: tests/test_terrain_draws.py)
+    stairs = replace(get_terrain(name), tread_jitter_m=0.0, riser_jitter_m=0.0)
     # 8 m tile, 0.5 m treads, platform >= 0.8 (or 1.0) m: 7 whole treads, a 1.0 m platform.
     assert stairs.n_steps == 7
     assert stairs.platform_half_size_m == pytest.approx(0.5)
@@ -135,11 +139,14 @@ def test_mujoco_rays_hit_height_at(name):
     terrain = get_terrain(name)
     model, data = _model(terrain)
     xy = np.random.default_rng(0).uniform(-5.95, 5.95, size=(400, 2))
-    # height_at follows MuJoCo's triangulation, so it agrees even on risers and ridges.
+    # height_at follows MuJoCo's triangulation (or the stairs' boxes), so it agrees even on risers and
+    # ridges.
     np.testing.assert_allclose(
         _ray_heights(model, data, xy), terrain.height_at(xy[:, 0], xy[:, 1]), atol=1e-4
     )
-    if name != "flat":
+    if isinstance(terrain, Stairs):     # 4 boxes per ring and the platform
+        assert model.nhfield == 0 and model.ngeom == 4 * terrain.n_steps + 1
+    elif name != "flat":
         assert model.nhfield == 1
         assert model.hfield_nrow[0] == model.hfield_ncol[0] == 241  # 12 m at 0.05 m
         np.testing.assert_allclose(model.hfield_size[0, :2], 6.0)

@@ -8,7 +8,8 @@
    a fallen robot is recovered (``stand_up``) and a skill that needs standing from another posture gets a
    ``stand_up`` first (role ``repair``); after a navigate_to that more skills follow, a ``stand_up``
    puts all four feet down in the skills' stance (role ``settle``: walking may end mid-step).
-3. A failed skill: after a fall the robot is recovered; a navigation that found no target after
+3. A failed skill: an unstable simulation (``ending`` ``unstable``) stops the run at once; after a
+   fall the robot is recovered; a navigation that found no target after
    exploring, or found it unreachable, stops with that report (asking again cannot help); any other
    failure is re-planned at most ``max_replans`` times: the failed and remaining skills are told back
    to the reasoner as words and decomposed once more. Otherwise the run stops with the reason. A skill
@@ -50,8 +51,13 @@ class AgentConfig:
 
 
 def check_reasoner(reasoner: Reasoner) -> None:
-    """Ask one cheap question (decompose "sit down"); ReasonerError with the cause if it fails."""
+    """The reasoner's own cheap check (an LMM endpoint: its models list or a one-token completion; the
+    offline reasoner: nothing to check), or for a reasoner without one a test question (decompose "sit
+    down"); ReasonerError with the cause if it fails."""
+    check = getattr(reasoner, "preflight", None)
     try:
+        if check is not None and check() is not None:
+            return
         plan = reasoner.decompose("sit down")
     except QuadrupedGPTError as exc:
         raise ReasonerError(f"the reasoner ({getattr(reasoner, 'name', '?')}) did not answer a test question, "
@@ -91,6 +97,7 @@ class Agent:
         self.reasoner = RecordingReasoner(reasoner, self.trace)
         self.runner, self.config = runner, config
         self._checked = not config.preflight
+        self.current: AgentReport | None = None   # the instruction being carried out (or the last one)
 
     def preflight(self) -> None:
         """The cheap reasoner check, once per agent (also done by the first :meth:`execute`)."""
@@ -102,7 +109,7 @@ class Agent:
         """Carry out one instruction; never raises for a robot or plan failure (see the report)."""
         self.preflight()
         self.trace.event("instruction", text=instruction)
-        report = AgentReport(instruction)
+        report = self.current = AgentReport(instruction)
         try:
             plan = plan_instruction(self.reasoner, instruction)
         except QuadrupedGPTError as exc:
@@ -183,6 +190,9 @@ class Agent:
     def _after_failure(self, run: _Run, call: SkillCall, result: SkillResult) -> bool:
         """Handle a failed skill; True to go on with ``run.queue``."""
         why = f"{call.name} failed: {result.reason}"
+        if result.data.get("ending") == "unstable":     # a blown-up simulation: nothing to recover or re-plan
+            run.report.reason = why
+            return False
         if fell(result, self.runner.posture()) and not self._recover(run, why):
             return False
         if final_navigation_failure(result):
@@ -211,6 +221,14 @@ class Agent:
             return False
         run.queue = list(plan.skills)
         return True
+
+    def interrupt(self) -> AgentReport | None:
+        """After a KeyboardInterrupt inside :meth:`execute`: the unfinished instruction's report, ended
+        as ``interrupted`` (and traced); None when no instruction was running."""
+        report = self.current
+        if report is None or report.status != "running":
+            return None
+        return self._end(report, "interrupted", "interrupted (Ctrl-C) before the plan was done")
 
     def _end(self, report: AgentReport, status: str, reason: str) -> AgentReport:
         report.status, report.reason = status, reason or report.reason

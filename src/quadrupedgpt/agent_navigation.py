@@ -89,6 +89,9 @@ def attach_navigation(runner: SimSkillRunner, world: World, reasoner: Reasoner,
     from quadrupedgpt.perception.segmenter import make_segmenter
 
     segmenter = make_segmenter(options.segmenter)
+    check = getattr(segmenter, "check", None)      # set-up errors (missing weights) before anything moves
+    if check is not None:
+        check()
     source = _gait_source(options, reasoner)
     heights = HeightMap.from_world(world)
     handle = NavigationHandle(world)
@@ -123,8 +126,11 @@ def save_final_maps(handle: NavigationHandle | None, out_dir: Path) -> list[Path
         import numpy as np
 
         path_rc = geometry.world_to_rc(np.asarray(track, float)[:, 1:3])   # where the robot walked (t, x, y)
+    from quadrupedgpt.outputs import atomic_path
+
     title = f"{handle.world.name}: '{result.task.instruction}' ({result.outcome.ending.value})"
     out = Path(out_dir)
-    sem = save_map_figure(out / "semantic_map.png", result.loop.mapper.map, None, path_rc, title=title)
-    both = save_map_figure(out / "cost_map.png", result.loop.mapper.map, cost, path_rc, title=title)
-    return [sem, both]
+    for name, layer in (("semantic_map.png", None), ("cost_map.png", cost)):
+        with atomic_path(out / name) as tmp:
+            save_map_figure(tmp, result.loop.mapper.map, layer, path_rc, title=title)
+    return [out / "semantic_map.png", out / "cost_map.png"]

@@ -58,7 +58,8 @@ class StepOutcome:
 
 @dataclass
 class AgentReport:
-    """The ending of one instruction: ``status`` is done, stopped or refused; ``reason`` says why."""
+    """The ending of one instruction: ``status`` is done, stopped, refused or interrupted; ``reason``
+    says why."""
 
     instruction: str
     plan: list[SkillCall] = field(default_factory=list)
@@ -89,7 +90,8 @@ class AgentReport:
             mark = "ok  " if r.ok else "FAIL"
             extra = "" if r.ok else f": {r.reason}"
             lines.append(f"  {i:2d}. {mark} {format_call(s.call)}{tag}  {sim} robot time{extra}")
-        end = {"done": "done", "stopped": "STOPPED", "refused": "REFUSED"}.get(self.status, self.status)
+        end = {"done": "done", "stopped": "STOPPED", "refused": "REFUSED",
+               "interrupted": "INTERRUPTED"}.get(self.status, self.status)
         tail = f" ({self.replans} re-plan(s), {self.recoveries} recovery(ies))" if self.replans or self.recoveries \
             else ""
         lines.append(f"result: {end}{': ' + self.reason if self.reason else ''}{tail}")

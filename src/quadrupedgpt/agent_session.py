@@ -1,6 +1,6 @@
 """A running simulation for the agent: a world with the Go2 at its start marker, the skill runner,
 navigate_to from the navigation layer, and what watches it (MP4 video, ``mujoco.viewer``, a Rerun
-recording).
+recording: :mod:`quadrupedgpt.agent_rerun`).
 
 ``with SimSession(SessionConfig(...)) as s: Agent(reasoner, s.runner).execute(...)``; navigate_to is
 added by :func:`quadrupedgpt.agent_navigation.attach_navigation`.
@@ -13,7 +13,7 @@ from __future__ import annotations
 import logging
 import os
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from types import TracebackType
 from typing import TYPE_CHECKING, Any
@@ -21,6 +21,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from quadrupedgpt.errors import ConfigError
+from quadrupedgpt.estimation.senses import SensingConfig
+from quadrupedgpt.navigation.session import world_senses
 from quadrupedgpt.robot.sim import SimGo2, build_model
 from quadrupedgpt.skills.poses import STAND, STAND_HEIGHT_M, pose_joints
 from quadrupedgpt.skills.sim_runner import SimSkillConfig, SimSkillRunner
@@ -46,6 +48,8 @@ class SessionConfig:
     viewer: bool = False
     rerun: Path | None = None
     speech_dir: Path | None = None
+    # what the robot's controllers read: the elevation map from its depth camera and the estimated state
+    sensing: SensingConfig = field(default_factory=SensingConfig)
 
 
 def robot_in_world(world: World) -> SimGo2:
@@ -98,8 +102,10 @@ class SimSession:
         self.sim = robot_in_world(self.world)
         speaker = default_speaker(config.speech_dir)
         self.runner = SimSkillRunner(self.sim, SimSkillConfig(callback_hz=config.video_fps), speaker=speaker,
-                                     on_step=self._on_step)
+                                     on_step=self._on_step,
+                                     senses=world_senses(self.sim, self.world, config.sensing, config.seed))
         self.navigation: Any = None      # the navigation layer's handle, once attached
+        self.recorder: Any = None        # the Rerun recorder (agent_rerun.RerunRecorder), when recording
         self._writer: Any = None
         self._renderer: Any = None
         self._inset: Any = None
@@ -123,8 +129,10 @@ class SimSession:
 
             self._viewer = mujoco.viewer.launch_passive(self.sim.model, self.sim.data)
         if self.rr is not None:
-            self.rr.init("quadrupedgpt", spawn=False)
-            self.rr.save(str(self.config.rerun))
+            from quadrupedgpt.agent_rerun import RerunRecorder
+
+            self.recorder = RerunRecorder(self.rr, self.sim, self.world, str(self.config.rerun))
+            self.recorder.start()
         self._on_step(self.sim)
         return self
 
@@ -135,7 +143,8 @@ class SimSession:
         return frame
 
     def _on_step(self, sim: SimGo2) -> None:
-        frame = self.frame() if self._renderer is not None else None
+        wanted = self._writer is not None or (self.recorder is not None and self.recorder.wants_frame())
+        frame = self.frame() if self._renderer is not None and wanted else None
         if self._writer is not None and frame is not None:
             self._writer.append(frame)
         if self._viewer is not None and self._viewer.is_running():
@@ -145,12 +154,13 @@ class SimSession:
         self.frames += 1
 
     def _log_rerun(self, sim: SimGo2, frame: np.ndarray | None) -> None:
-        rr = self.rr
-        rr.set_time("sim_time", duration=float(sim.time_s))
-        pos = np.asarray(sim.data.qpos[0:3], float)
-        rr.log("world/robot/base", rr.Points3D([pos], radii=[0.08]))
-        if frame is not None:
-            rr.log("camera/follow", rr.Image(frame))
+        if self.recorder is not None:
+            self.recorder.on_step(frame)
+
+    def on_trace_event(self, event: dict[str, Any]) -> None:
+        """A trace listener: skills and navigation results into the Rerun recording."""
+        if self.recorder is not None:
+            self.recorder.on_event(event, self.navigation)
 
     def log_image(self, path: str, image: np.ndarray) -> None:
         """An extra image in the Rerun recording (the final maps), when recording."""

@@ -53,22 +53,29 @@ def json_safe(value: Any) -> Any:
         return json_safe(value.item())
     if isinstance(value, float):
         return value if math.isfinite(value) else None
-    if value is None or isinstance(value, (bool, int, str)):
+    if isinstance(value, str):          # undecodable bytes (surrogates) become U+FFFD: always UTF-8
+        return value.encode("utf-8", "replace").decode("utf-8") if not value.isascii() else value
+    if value is None or isinstance(value, (bool, int)):
         return value
     return str(value)
 
 
 class Trace:
     """Collects events in memory and, when ``path`` is given, appends each as a JSON line (flushed at
-    once, so a crash keeps everything before it)."""
+    once, so a crash keeps everything before it). With ``partial`` the lines go to ``.<name>.partial``
+    beside ``path``, renamed to ``path`` by :meth:`close`: a run that died never leaves a trace that
+    looks finished."""
 
-    def __init__(self, path: str | Path | None = None) -> None:
+    def __init__(self, path: str | Path | None = None, partial: bool = False) -> None:
         self.path = Path(path) if path is not None else None
         self.events: list[dict[str, Any]] = []
+        self.listeners: list[Callable[[dict[str, Any]], None]] = []   # called with each event
         self._file: IO[str] | None = None
+        self._writing: Path | None = None
         if self.path is not None:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._file = self.path.open("w", encoding="utf-8")
+            self._writing = self.path.with_name(f".{self.path.name}.partial") if partial else self.path
+            self._file = self._writing.open("w", encoding="utf-8")
 
     def event(self, kind: str, **fields: Any) -> dict[str, Any]:
         """Record one event and return it."""
@@ -77,6 +84,8 @@ class Trace:
         if self._file is not None:
             self._file.write(json.dumps(ev, ensure_ascii=False) + "\n")
             self._file.flush()
+        for listener in self.listeners:
+            listener(ev)
         return ev
 
     def of_kind(self, kind: str) -> list[dict[str, Any]]:
@@ -86,6 +95,8 @@ class Trace:
         if self._file is not None:
             self._file.close()
             self._file = None
+            if self._writing is not None and self._writing != self.path:
+                self._writing.replace(self.path)
 
 
 def read_trace(path: str | Path) -> list[dict[str, Any]]:
@@ -95,12 +106,20 @@ def read_trace(path: str | Path) -> list[dict[str, Any]]:
 
 class RecordingReasoner:
     """A :class:`~quadrupedgpt.reasoning.Reasoner` that forwards every question to ``inner`` and records a
-    ``reasoner_call`` event: method, arguments (images summarised), result or error, wall-clock times."""
+    ``reasoner_call`` event: method, arguments (images summarised), result or error, wall-clock times,
+    and, for an LMM backend, ``attempts``: each attempt's raw answer (first 2,000 characters), its
+    validation or transport error and its seconds."""
 
     def __init__(self, inner: Reasoner, trace: Trace) -> None:
         self.inner, self.trace = inner, trace
         self.name = getattr(inner, "name", type(inner).__name__)
+        self.config = getattr(inner, "config", None)
         self.calls = 0
+
+    def _attempts(self) -> dict[str, Any]:
+        drain = getattr(self.inner, "drain_attempts", None)
+        attempts = drain() if drain is not None else None
+        return {"attempts": attempts} if attempts else {}
 
     def _call(self, method: str, args: dict[str, Any], fn: Callable[[], T]) -> T:
         t0 = time.time()
@@ -109,11 +128,19 @@ class RecordingReasoner:
             result = fn()
         except Exception as exc:
             self.trace.event("reasoner_call", method=method, args=args, backend=self.name, wall_start=t0,
-                             wall_end=time.time(), error=f"{type(exc).__name__}: {exc}")
+                             wall_end=time.time(), error=f"{type(exc).__name__}: {exc}", **self._attempts())
             raise
         self.trace.event("reasoner_call", method=method, args=args, backend=self.name, wall_start=t0,
-                         wall_end=time.time(), result=result)
+                         wall_end=time.time(), result=result, **self._attempts())
         return result
+
+    def preflight(self) -> str | None:
+        """The inner reasoner's cheap endpoint check (recorded as method ``preflight``); None when it has
+        none."""
+        check = getattr(self.inner, "preflight", None)
+        if check is None:
+            return None
+        return self._call("preflight", {}, check)
 
     @staticmethod
     def _img(image: ImageInput | None) -> str | None:

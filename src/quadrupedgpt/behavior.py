@@ -169,8 +169,8 @@ class BehaviorParams:
             value = getattr(self, name)
             try:
                 value = float(value)
-            except (TypeError, ValueError):
-                raise ConfigError(f"{name} must be a number, got {value!r}") from None
+            except (TypeError, ValueError, OverflowError):
+                raise ConfigError(f"{name} must be a finite number, got {value!r:.40}") from None
             lo, hi = spec.full_range
             if not math.isfinite(value) or not lo - 1e-9 <= value <= hi + 1e-9:
                 raise ConfigError(
@@ -181,14 +181,29 @@ class BehaviorParams:
     # -- construction -------------------------------------------------------------------------
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "BehaviorParams":
-        """Build from a mapping with field names or symbols (h_z, f, phi, s_y, h_f, gait)."""
+        """Build from a mapping with field names or symbols (h_z, f, phi, s_y, h_f, gait).
+
+        Strict: numbers must be numbers (``"0.25"`` and ``false`` are refused, not cast), the gait a
+        name, and a parameter may be given once (``h_z`` and ``body_height_m`` together are refused)."""
         if not isinstance(data, Mapping):
             raise ConfigError(f"behaviour parameters must be a JSON object, got {type(data).__name__}")
         allowed = set(PARAM_SPECS) | set(_SYMBOLS) | {"gait"}
-        unknown = sorted(set(data) - allowed)
+        unknown = sorted(str(k) for k in set(data) - allowed)
         if unknown:
             raise ConfigError(f"unknown behaviour parameter(s) {unknown}; allowed: {sorted(allowed)}")
-        kwargs = {_SYMBOLS.get(k, k): v for k, v in data.items()}
+        kwargs: dict[str, Any] = {}
+        for key, value in data.items():
+            name = _SYMBOLS.get(key, key)
+            if name in kwargs:
+                raise ConfigError(f"{name} is given twice (as {PARAM_SPECS[name].symbol} and as {name}); "
+                                  "give it once")
+            if name == "gait":
+                if not isinstance(value, (str, Gait)):
+                    raise ConfigError(f"gait must be a name ({', '.join(g.value for g in Gait)}), got {value!r:.40}")
+            elif isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+                raise ConfigError(f"{name} ({PARAM_SPECS[name].symbol}) must be a number, got "
+                                  f"{type(value).__name__} {value!r:.40}")
+            kwargs[name] = value
         return cls(**kwargs)
 
     @classmethod

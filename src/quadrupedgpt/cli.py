@@ -1,5 +1,8 @@
 """The one command-line entry point: ``quadrupedgpt <command> ...``.
 
+Exit codes, for every command: 0 done, 1 stopped or refused (a fall, a failed plan, a refusal),
+2 a usage or set-up error (one line ``error: ...`` on stderr, nothing else), 130 interrupted (Ctrl-C).
+
 Each command lives in its own module that exposes ``add_arguments(parser)`` and ``run(args) -> int``.
 The registries below map a command name to that module; modules are imported only when their command
 runs, so ``quadrupedgpt --help`` stays fast and a missing optional dependency only affects its command.
@@ -35,6 +38,8 @@ BENCHMARKS: dict[str, tuple[str, str]] = {
     "agent": ("quadrupedgpt.bench.agent", "the whole agent: the paper's example over seeds and the shipped multi-step tasks"),
     "lss-timing": ("quadrupedgpt.bench.lss_timing", "one LSS decision per terrain, timed alone (the 60 s budget)"),
     "navigation": ("quadrupedgpt.bench.navigation", "navigate_to closed loop on seeded worlds: cost map vs no cost"),
+    "model": ("quadrupedgpt.bench.model", "the own Go2 model against the official one: each deviation undone, measured"),
+    "terrains": ("quadrupedgpt.bench.terrains", "the Go2 on terrains drawn over the range it must walk (no-fall rate)"),
 }
 
 
@@ -83,11 +88,17 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(run(args) or 0)
     except QuadrupedGPTError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {one_line(str(exc))}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+
+
+def one_line(message: str) -> str:
+    """A message on one line (continuation lines joined with spaces), valid text whatever it holds."""
+    text = " ".join(part.strip() for part in message.splitlines() if part.strip())
+    return text.encode("utf-8", "replace").decode("utf-8")
 
 
 if __name__ == "__main__":

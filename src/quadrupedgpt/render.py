@@ -1,8 +1,9 @@
 """Offscreen rendering: RGB frames of a MuJoCo scene from a camera that follows a body, and MP4 videos.
 
-The OpenGL backend is the one named by ``MUJOCO_GL`` (``egl``, ``osmesa`` or ``glfw``); when it is unset
-it defaults to ``egl``, which also renders on machines without a GPU (Mesa's llvmpipe). The backend is
-chosen when a :class:`Renderer` is made, so importing ``mujoco`` first does not matter.
+The OpenGL backend is the one named by ``MUJOCO_GL`` (``egl``, ``osmesa``, ``glfw`` or ``cgl``); when it
+is unset it defaults to ``egl`` on a Linux machine without a display (EGL renders without a GPU, through
+Mesa's llvmpipe) and to ``glfw`` elsewhere (macOS, a desktop). The backend is chosen when a
+:class:`Renderer` is made, so importing ``mujoco`` first does not matter.
 """
 
 from __future__ import annotations
@@ -10,13 +11,14 @@ from __future__ import annotations
 import importlib
 import math
 import os
+import sys
 import uuid
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
 from typing import TYPE_CHECKING
 
-os.environ.setdefault("MUJOCO_GL", "egl")
+import quadrupedgpt  # noqa: F401  (sets the headless default before mujoco is imported)
 
 import mujoco
 import numpy as np
@@ -26,7 +28,7 @@ from quadrupedgpt.errors import ConfigError, QuadrupedGPTError
 if TYPE_CHECKING:
     from typing_extensions import Self
 
-GL_BACKENDS = {"egl": "mujoco.egl", "osmesa": "mujoco.osmesa", "glfw": "mujoco.glfw"}
+GL_BACKENDS = {"egl": "mujoco.egl", "osmesa": "mujoco.osmesa", "glfw": "mujoco.glfw", "cgl": "mujoco.cgl"}
 _ADVICE = (
     "Set MUJOCO_GL=egl (headless, works without a GPU through Mesa: apt install libegl1 libgl1-mesa-dri),"
     " MUJOCO_GL=osmesa (apt install libosmesa6) or MUJOCO_GL=glfw (needs a display)."
@@ -38,8 +40,10 @@ class RenderError(QuadrupedGPTError):
 
 
 def gl_backend() -> str:
-    """The OpenGL backend to use: ``MUJOCO_GL`` in lower case, ``egl`` where it is unset or empty."""
-    return os.environ.get("MUJOCO_GL", "").strip().lower() or "egl"
+    """The OpenGL backend to use: ``MUJOCO_GL`` in lower case; where it is unset or empty, ``egl`` on a
+    Linux machine without a display, else ``glfw``."""
+    headless = sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    return os.environ.get("MUJOCO_GL", "").strip().lower() or ("egl" if headless else "glfw")
 
 
 def make_gl_context(width: int, height: int):
@@ -182,9 +186,10 @@ class Renderer:
 class VideoWriter:
     """Writes RGB frames to an MP4 (H.264) file; the file appears only when the ``with`` block succeeds.
 
-    Frames go to a hidden temporary file beside ``path``, renamed to ``path`` on a clean exit and
-    deleted on an exception, so a crash never leaves a half-written video. Odd frame sizes are padded
-    by one pixel (H.264 needs even sizes).
+    Frames go to a hidden temporary file beside ``path``, renamed to ``path`` on a clean exit or an
+    interruption (Ctrl-C: the video of what was done is kept) and deleted on any other exception, so
+    a crash never leaves a half-written video. Odd frame sizes are padded by one pixel (H.264 needs
+    even sizes).
     """
 
     def __init__(self, path: str | os.PathLike[str], fps: float = 30.0) -> None:
@@ -202,16 +207,19 @@ class VideoWriter:
     def __enter__(self) -> Self:
         import imageio.v2 as imageio
 
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._writer = imageio.get_writer(
-            self._tmp,
-            format="FFMPEG",
-            fps=self.fps,
-            codec="libx264",
-            quality=7,
-            macro_block_size=1,
-            ffmpeg_log_level="error",
-        )
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._writer = imageio.get_writer(
+                self._tmp,
+                format="FFMPEG",
+                fps=self.fps,
+                codec="libx264",
+                quality=7,
+                macro_block_size=1,
+                ffmpeg_log_level="error",
+            )
+        except OSError as exc:
+            raise RenderError(f"cannot write the video {str(self.path)!r}: {exc.strerror or exc}") from None
         return self
 
     def append(self, frame: np.ndarray) -> None:
@@ -240,7 +248,8 @@ class VideoWriter:
                 writer.close()
             closed = True
         finally:
-            if closed and exc_type is None and self.frames > 0:
+            keep = exc_type is None or issubclass(exc_type, KeyboardInterrupt)
+            if closed and keep and self.frames > 0:
                 os.replace(self._tmp, self.path)
             else:
                 self._tmp.unlink(missing_ok=True)

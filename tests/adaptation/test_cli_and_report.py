@@ -60,7 +60,7 @@ def test_lss_command_rejects_bad_flags(capsys):
     assert main(["lss", "--terrain", "flat", "--selection-seeds", "0"]) == 2
     assert "selection-seeds" in capsys.readouterr().err
     assert main(["lss", "--terrain", "flat", "--edge-rounds", "-1"]) == 2
-    assert "--edge-rounds must be >= 0" in capsys.readouterr().err
+    assert "--edge-rounds must be a whole number in 0..20" in capsys.readouterr().err
 
 
 def test_config_checks_and_scaled_schedule():

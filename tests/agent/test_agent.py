@@ -17,6 +17,7 @@ from quadrupedgpt.agent import Agent, AgentConfig
 from quadrupedgpt.agent_trace import Trace, read_trace
 from quadrupedgpt.errors import ReasonerError
 from quadrupedgpt.reasoning import ReasonerConfig, make_reasoner
+from quadrupedgpt.robot.command import MotorCommand
 from quadrupedgpt.skills.runner import Outcome
 from quadrupedgpt.skills.sim_runner import SimSkillRunner, standing_sim
 
@@ -57,7 +58,7 @@ def test_example_plan_runs_in_order_and_is_traced(runner, fake_nav, tmp_path):
     first_skill = kinds.index("skill")
     assert "reasoner_call" in kinds[:first_skill] and "plan" in kinds[:first_skill]
     calls = [e for e in events if e["kind"] == "reasoner_call"]
-    assert [c["method"] for c in calls] == ["decompose", "decompose"]   # preflight, then the plan
+    assert [c["method"] for c in calls] == ["preflight", "decompose"]   # the cheap check, then the plan
     assert any(c["method"] == "decompose" and c["args"]["instruction"] == EXAMPLE for c in calls)
     skills = [e for e in events if e["kind"] == "skill"]
     assert [s["name"] for s in skills] == names
@@ -80,7 +81,7 @@ def test_failed_skill_is_replanned_once_then_succeeds(runner, fake_nav):
     [replan] = agent.trace.of_kind("replan")
     assert replan["text"] == "walk through the bed and grass, find the blue clothes, then sit down"
     decomposed = [e["args"]["instruction"] for e in agent.trace.of_kind("reasoner_call") if e["method"] == "decompose"]
-    assert decomposed == ["sit down", EXAMPLE, replan["text"]]   # preflight, plan, re-plan
+    assert decomposed == [EXAMPLE, replan["text"]]   # plan, re-plan (the preflight asks no question)
     assert nav.calls[1]["through"] == ["bed", "grass"]
 
 
@@ -111,7 +112,7 @@ def test_fall_is_recovered_with_stand_up(runner):
         if not state["first"]:
             return shake_body(r, call)
         state["first"] = False               # motors go limp: the body drops onto the floor
-        log = r.drive(lambda s: np.zeros(12), 1.5)
+        log = r.drive(lambda s: MotorCommand.torques(np.zeros(12)), 1.5)
         return Outcome(False, log.fell or "no fall", log.summary())
 
     runner.register("shake_body", collapsing_shake)
@@ -133,8 +134,7 @@ def test_missing_navigation_and_refusal_stop_clearly(runner):
 
 
 def test_lmm_plan_gets_stand_up_inserted_and_calls_are_traced(runner, llm_server):
-    llm_server.push(json.dumps({"skills": [{"name": "sit_down", "args": {}}]}),             # preflight
-                    json.dumps({"skills": [{"name": "squat_down", "args": {}},
+    llm_server.push(json.dumps({"skills": [{"name": "squat_down", "args": {}},
                                            {"name": "shake_body", "args": {}}]}))
     reasoner = make_reasoner(ReasonerConfig(backend="openai", base_url=llm_server.url, model="m"))
     agent = Agent(reasoner, runner)
@@ -143,9 +143,12 @@ def test_lmm_plan_gets_stand_up_inserted_and_calls_are_traced(runner, llm_server
     assert [(s.call.name, s.role) for s in report.steps] == [
         ("squat_down", "plan"), ("stand_up", "repair"), ("shake_body", "plan")]
     calls = agent.trace.of_kind("reasoner_call")
-    assert [c["args"]["instruction"] for c in calls] == ["sit down", "lie down and then shake"]
+    assert [c["method"] for c in calls] == ["preflight", "decompose"]
+    assert llm_server.gets == ["/v1/models"]          # the preflight: the models list, no completion
+    assert calls[1]["args"]["instruction"] == "lie down and then shake"
     assert calls[1]["result"]["skills"][1]["name"] == "shake_body" and calls[1]["backend"] == reasoner.name
-    assert len(llm_server.requests) == 2 and "lie down and then shake" in json.dumps(llm_server.requests[1])
+    assert calls[1]["attempts"][0]["raw"].startswith('{"skills"') and calls[1]["attempts"][0]["ok"]
+    assert len(llm_server.requests) == 1 and "lie down and then shake" in json.dumps(llm_server.requests[0])
 
 
 def test_endpoint_down_is_a_clear_error_before_the_robot_moves(runner):

@@ -37,7 +37,9 @@ def test_run_with_a_down_endpoint_fails_before_moving(tmp_path, capsys):
     err = capsys.readouterr().err
     assert rc == 2 and "robot was not moved" in err and "cannot reach http://127.0.0.1:9/v1" in err
     assert not (out / "run.mp4").exists()
-    assert [e["kind"] for e in read_trace(out / "trace.jsonl")] == ["run_start", "reasoner_call"]
+    events = read_trace(out / "trace.jsonl")
+    assert [e["kind"] for e in events] == ["run_start", "reasoner_call", "run_end"]
+    assert events[1]["method"] == "preflight" and not events[2]["ok"] and "cannot reach" in events[2]["error"]
 
 
 def test_viewer_without_display_and_rerun_without_sdk_are_clear_errors(tmp_path, capsys, monkeypatch):

@@ -39,12 +39,25 @@ class LoopbackLLM:
         self.headers: list[dict[str, str]] = []
         self.script: list[Reply] = []
         self.default: Reply | None = None
+        self.models: Reply = Reply(raw=json.dumps({"object": "list", "data": [
+            {"id": "test-model", "object": "model", "created": 0, "owned_by": "test"}]}).encode())
+        self.gets: list[str] = []
         self.lock = threading.Lock()
         server = self
 
         class Handler(BaseHTTPRequestHandler):
             def log_message(self, *args: Any) -> None:  # keep test output quiet
                 pass
+
+            def do_GET(self) -> None:
+                server.gets.append(self.path)
+                reply = server.models if self.path == "/v1/models" else Reply(status=404, raw=b"{}")
+                data = reply.raw if reply.raw is not None else b"{}"
+                self.send_response(reply.status)
+                self.send_header("Content-Type", reply.headers.get("Content-Type", "application/json"))
+                self.send_header("Content-Length", str(len(data)))
+                self.end_headers()
+                self.wfile.write(data)
 
             def do_POST(self) -> None:
                 body = self.rfile.read(int(self.headers.get("Content-Length", 0)))
@@ -61,9 +74,11 @@ class LoopbackLLM:
                 data = reply.raw if reply.raw is not None else json.dumps(chat_body(reply.content)).encode()
                 try:
                     self.send_response(reply.status)
-                    self.send_header("Content-Type", "application/json")
+                    self.send_header("Content-Type", reply.headers.get("Content-Type", "application/json"))
                     self.send_header("Content-Length", str(len(data)))
                     for k, v in reply.headers.items():
+                        if k == "Content-Type":
+                            continue
                         self.send_header(k, v)
                     self.end_headers()
                     self.wfile.write(data)
@@ -87,6 +102,9 @@ def llm_server(monkeypatch: pytest.MonkeyPatch):
     monkeypatch.setenv("NO_PROXY", "127.0.0.1,localhost")
     monkeypatch.delenv("QUADRUPEDGPT_LLM_API_KEY", raising=False)
     monkeypatch.delenv("OPENAI_API_KEY", raising=False)
+    from quadrupedgpt.reasoning.client import forget_endpoint_modes
+
+    forget_endpoint_modes()
     server = LoopbackLLM()
     server.thread.start()
     yield server

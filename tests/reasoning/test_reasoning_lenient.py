@@ -62,7 +62,8 @@ def test_average_and_clipping():
     p1 = parse_params({"h_z": 0.2, "f": 2.0, "phi": 0.0, "h_f": 0.1, "s_y": 0.2})
     p2 = parse_params({"h_z": 0.4, "f": 99, "phi": -5, "h_f": "0.2", "s_y": True})
     assert p2.values["step_freq_hz"] == 4.0 and p2.values["body_pitch_rad"] == -0.40
-    assert p2.values["swing_height_m"] == 0.2 and "stance_width_m" in p2.fallback
+    # no coercion: a string or a boolean is not a number, so both fall back
+    assert {"swing_height_m", "stance_width_m"} <= set(p2.fallback)
     avg = average_params([p1, p2])
     assert avg.values["body_height_m"] == pytest.approx(0.3)
     assert avg.values["stance_width_m"] == pytest.approx(0.2)  # p2 fell back: only p1 counts

@@ -122,8 +122,9 @@ def test_unknown_skill_is_rejected_with_suggestion(llm_server):
     assert plan.skills[1].args["goal"]["color"] == "red" and plan.skills[1].args["avoid"] == ["stairs"]
     assert "did you mean sit_down" in llm_server.requests[1]["messages"][-1]["content"]
     assert any("run_shell" in w for w in plan.warnings)
-    assert llm_server.requests[0]["response_format"]["json_schema"]["schema"]["properties"]["skills"][
-        "items"]["properties"]["name"]["enum"][0] == "navigate_to"
+    calls = llm_server.requests[0]["response_format"]["json_schema"]["schema"]["properties"]["skills"]["items"]
+    assert [c["properties"]["name"]["const"] for c in calls["oneOf"]][0] == "navigate_to"   # one per skill
+    assert calls["oneOf"][1]["properties"]["args"]["additionalProperties"] is False           # its args only
 
 
 def test_wrong_argument_types_and_persistent_unknown_skill(llm_server):
@@ -162,10 +163,11 @@ def test_structured_output_steps_down_when_rejected(llm_server):
     cats = r.list_categories(image=np.full((64, 64, 3), 128, np.uint8))
     assert cats.all == ["floor", "sofa", "table"]
     second = llm_server.requests[1]
-    assert second["response_format"] == {"type": "json_object"}
-    assert any("JSON schema" in m["content"] for m in second["messages"] if m["role"] == "system")
+    assert second["response_format"]["type"] == "json_object"
+    assert second["response_format"]["schema"]["properties"]["objects"]["type"] == "array"
+    assert not any("JSON schema" in m["content"] for m in second["messages"] if m["role"] == "system")
     r.list_categories(image=np.zeros((8, 8, 3), np.uint8))
-    assert llm_server.requests[2]["response_format"] == {"type": "json_object"}  # remembered
+    assert llm_server.requests[2]["response_format"]["type"] == "json_object"  # remembered
 
 
 def test_prompt_only_mode_and_api_key(llm_server, monkeypatch, caplog):

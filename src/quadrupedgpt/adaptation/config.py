@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from typing import Any, Literal
 
 from quadrupedgpt.adaptation.halving import HalvingConfig
 from quadrupedgpt.errors import ConfigError
+from quadrupedgpt.locomotion.episode import EpisodeConfig
 
 
 @dataclass(frozen=True)
@@ -35,6 +36,8 @@ class LSSConfig:
     centre_candidate: bool = True
     edge_rounds: int = 1
     edge_keep: float = 1 / 3
+    # what the simulated robot senses and is in every episode (ground, state, model, varied dynamics)
+    episode: EpisodeConfig = field(default_factory=EpisodeConfig)
 
     def __post_init__(self) -> None:
         if self.control_steps < 1:
@@ -54,7 +57,9 @@ class LSSConfig:
             raise ConfigError("tie_tol must be >= 0 and max_candidates >= 1")
 
     def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        out = {f.name: getattr(self, f.name) for f in fields(self) if f.name != "episode"}
+        out = {k: asdict(v) if hasattr(v, "__dataclass_fields__") else v for k, v in out.items()}
+        return {**out, "conditions": self.episode.conditions()}
 
 
 def halving_for(control_steps: int, keep: float = 0.1) -> HalvingConfig:

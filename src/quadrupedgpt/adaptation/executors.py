@@ -3,8 +3,13 @@
 ``make_executor(ExecutorConfig(name="local"|"ray", workers=N))`` builds one from the registry
 :data:`EXECUTORS`. ``map(fn, jobs, progress)`` returns ``[fn(job) for job in jobs]`` in job order;
 ``fn`` must be a picklable top-level function. ``local`` is a process pool (``workers=1`` runs in this
-process, with no pool); ``ray`` submits Ray tasks to the cluster that ``ray.init(address)`` reaches, or
-to a local Ray instance with ``workers`` CPUs when no address is given.
+process, with no pool); ``ray`` submits Ray tasks to the cluster at ``ray_address`` or, when that is
+unset, at ``$RAY_ADDRESS`` (``ray start --head`` prints it; ``auto`` finds a cluster started on this
+machine), or to a private local Ray instance with ``workers`` CPUs when neither is given.
+
+On a cluster, this package's own code travels with the tasks (Ray ``runtime_env`` ``py_modules``), so
+the workers run exactly the driver's version of it; its dependencies (mujoco, proxsuite, numpy, ...)
+must be installed on every node (``pip install quadrupedgpt`` there, or an image that has them).
 """
 
 from __future__ import annotations
@@ -17,6 +22,7 @@ from dataclasses import dataclass
 from typing import Any, Protocol, TypeVar
 
 from quadrupedgpt.adaptation.errors import ExecutorError
+from quadrupedgpt.robot.processes import simulation_pool
 
 J = TypeVar("J")
 R = TypeVar("R")
@@ -27,7 +33,8 @@ Progress = Callable[[int], None]   # called with the number of jobs just finishe
 class ExecutorConfig:
     name: str = "local"
     workers: int = 0                  # 0: every CPU of this machine
-    ray_address: str | None = None    # e.g. "auto" or "ray://head:10001"; None: a local Ray instance
+    ray_address: str | None = None    # e.g. "auto" or "ray://head:10001"; None: $RAY_ADDRESS, else local
+    ship_package: bool = True         # send this package's code to a cluster's workers (runtime_env)
 
     def __post_init__(self) -> None:
         if self.name not in EXECUTORS:
@@ -70,7 +77,7 @@ class LocalExecutor:
                     progress(1)
             return out
         if self._pool is None:
-            self._pool = ProcessPoolExecutor(max_workers=self.workers)
+            self._pool = simulation_pool(self.workers)
         futures = {self._pool.submit(fn, job): i for i, job in enumerate(jobs)}
         results: list[Any] = [None] * len(jobs)
         pending = set(futures)
@@ -106,11 +113,16 @@ class RayExecutor:
             except ImportError:
                 raise ExecutorError("the ray executor needs Ray: pip install 'quadrupedgpt[ray]'") from None
         if not self._ray.is_initialized():
-            kwargs: dict[str, Any] = {"address": self.config.ray_address, "log_to_driver": False,
-                                      "include_dashboard": False}
-            if self.config.ray_address is None:
-                kwargs["num_cpus"] = self.config.n_workers
-            self._ray.init(**kwargs)
+            address = self.config.ray_address or os.environ.get("RAY_ADDRESS") or None
+            kwargs: dict[str, Any] = {"address": address, "log_to_driver": False}
+            if address is None:                 # a private local instance: we size it
+                kwargs.update(num_cpus=self.config.n_workers, include_dashboard=False)
+            elif self.config.ship_package:      # a cluster: its workers get this package's code
+                kwargs["runtime_env"] = package_runtime_env()
+            try:
+                self._ray.init(**kwargs)
+            except (ConnectionError, ValueError, RuntimeError) as exc:
+                raise ExecutorError(f"cannot join the Ray cluster at {address!r}: {str(exc)[:200]}") from None
             self._started = True
         return self._ray
 
@@ -135,6 +147,14 @@ class RayExecutor:
             self._ray.shutdown()
             self._started = False
         self._remote.clear()
+
+
+def package_runtime_env() -> dict[str, Any]:
+    """A Ray ``runtime_env`` that ships this package's source (``py_modules``) to the workers."""
+    import quadrupedgpt
+
+    return {"py_modules": [os.path.dirname(quadrupedgpt.__file__)],
+            "excludes": ["__pycache__", "*.pyc"]}
 
 
 EXECUTORS: dict[str, type] = {"local": LocalExecutor, "ray": RayExecutor}

@@ -29,7 +29,8 @@ from quadrupedgpt.adaptation.selection import Score, rank, select_best
 from quadrupedgpt.adaptation.simulate import SimJob, SimOutcome, score_candidates, simulate
 from quadrupedgpt.behavior import BehaviorParams
 from quadrupedgpt.reasoning import ImageInput, RangeLocation, Reasoner
-from quadrupedgpt.terrain import Terrain
+from quadrupedgpt.terrain import TERRAIN_NAMES, Terrain
+from quadrupedgpt.terrain.draws import describe_terrain
 
 log = logging.getLogger(__name__)
 
@@ -86,8 +87,12 @@ def terrain_label(terrain: str | Terrain) -> str:
 
 
 def describe(terrain: str | Terrain) -> str:
-    """The text the reasoner reads for a benchmark terrain ("upward_stairs" -> "upward stairs")."""
-    return terrain_label(terrain).replace("_", " ")
+    """The text the reasoner reads: for a benchmark terrain its name ("upward_stairs" -> "upward
+    stairs"), for any other terrain its kind and size in words ("upward stairs, 15 cm risers, 30 cm
+    treads")."""
+    if isinstance(terrain, str) or terrain.name in TERRAIN_NAMES:
+        return terrain_label(terrain).replace("_", " ")
+    return describe_terrain(terrain)
 
 
 def planned_jobs(n_candidates: int, config: LSSConfig) -> int:
@@ -128,7 +133,7 @@ def simulate_and_select(terrain: str | Terrain, candidates: Sequence[BehaviorPar
     def evaluate(indices: Sequence[int], steps: int, early: bool = False) -> list[Score]:
         seeds = config.selection_seeds[:halving.seeds_used(early, len(config.selection_seeds))]
         return score_candidates(executor, terrain, [candidates[i] for i in indices], seeds, steps, progress, sim,
-                                from_step=halving.early_from_step if early else 0)
+                                from_step=halving.early_from_step if early else 0, episode=config.episode)
 
     return successive_halving(len(candidates), evaluate, halving, config.tie_tol)
 

@@ -9,7 +9,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
 
 from tqdm import tqdm
 
@@ -18,7 +17,8 @@ from quadrupedgpt.adaptation.cache import DecisionCache
 from quadrupedgpt.adaptation.config import LSSConfig, halving_for
 from quadrupedgpt.adaptation.executors import EXECUTORS, ExecutorConfig, make_executor
 from quadrupedgpt.adaptation.lss import LSSDecision, describe, grid_size, planned_jobs, run_lss
-from quadrupedgpt.errors import ConfigError
+from quadrupedgpt.locomotion.conditions import add_condition_arguments, episode_config, terrain_from_args
+from quadrupedgpt.outputs import check_count, check_number, check_output_file, check_text, write_text_atomic
 from quadrupedgpt.reasoning.cli_args import add_reasoner_arguments, reasoner_from_args
 from quadrupedgpt.terrain import TERRAIN_NAMES, get_terrain
 
@@ -26,9 +26,12 @@ from quadrupedgpt.terrain import TERRAIN_NAMES, get_terrain
 def add_lss_arguments(p: argparse.ArgumentParser) -> None:
     """Flags shared by ``lss`` and ``bench adaptation``."""
     g = p.add_argument_group("LSS")
-    g.add_argument("--executor", choices=sorted(EXECUTORS), default="local")
+    g.add_argument("--executor", "--lss-executor", dest="executor", choices=sorted(EXECUTORS), default="local",
+                   help="where candidates are simulated: local processes, or ray (a cluster at --ray-address or "
+                        "$RAY_ADDRESS, else a local Ray instance)")
     g.add_argument("--workers", type=int, default=0, help="parallel simulations (0: all CPUs)")
-    g.add_argument("--ray-address", default=None, help="join this Ray cluster (default: a local instance)")
+    g.add_argument("--ray-address", default=None, help="join this Ray cluster (default: $RAY_ADDRESS, else a local "
+                   "instance)")
     g.add_argument("--selection-seeds", type=int, default=1, help="terrain seeds per candidate (robust selection)")
     g.add_argument("--control-steps", type=int, default=250, help="episode length at 50 Hz")
     g.add_argument("--full-grid", action="store_true", help="simulate every candidate fully (no halving)")
@@ -39,16 +42,19 @@ def add_lss_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--fallback", choices=["full", "medium"], default="full",
                    help="range searched for a parameter whose location fell back")
     g.add_argument("--cache-dir", default=None, help="reuse decisions stored here (per terrain + reasoner + config)")
+    add_condition_arguments(p)
 
 
 def lss_config_from_args(args: argparse.Namespace) -> LSSConfig:
-    if args.selection_seeds < 1:
-        raise ConfigError("--selection-seeds must be >= 1")
-    if args.edge_rounds < 0:
-        raise ConfigError(f"--edge-rounds must be >= 0, got {args.edge_rounds}")
+    check_count(args.selection_seeds, "--selection-seeds", 1, 1000)
+    check_count(args.edge_rounds, "--edge-rounds", 0, 20)
+    check_count(args.control_steps, "--control-steps", 1, 100_000)
+    check_count(args.workers, "--workers", 0, 4096)
+    check_number(args.halving_keep, "--halving-keep", 0.0, 1.0, low_open=True)
     halving = None if args.full_grid else halving_for(args.control_steps, args.halving_keep)
     return LSSConfig(control_steps=args.control_steps, selection_seeds=tuple(range(args.selection_seeds)),
-                     fallback=args.fallback, halving=halving, edge_rounds=args.edge_rounds)
+                     fallback=args.fallback, halving=halving, edge_rounds=args.edge_rounds,
+                     episode=episode_config(args))
 
 
 def executor_from_args(args: argparse.Namespace):
@@ -67,6 +73,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     where = p.add_mutually_exclusive_group(required=True)
     where.add_argument("--terrain", choices=TERRAIN_NAMES, help="a benchmark terrain")
     where.add_argument("--scene", help="a real scene in words: matched to a benchmark terrain first")
+    where.add_argument("--terrain-json", metavar="JSON", help='any terrain, e.g. \'{"kind": "stairs", '
+                       '"step_width_m": 0.3, "step_height_m": -0.15}\' (negative: upward from the start)')
     p.add_argument("--image", default=None, help="a camera image of the scene (LMM backends only)")
     p.add_argument("--json", default=None, help="write the decision to this JSON file")
     add_reasoner_arguments(p)
@@ -97,14 +105,28 @@ def report(d: LSSDecision) -> str:
     return "\n".join(lines)
 
 
+def check_inputs(args: argparse.Namespace) -> None:
+    """What can fail before the search: the scene text, the image, the --json path (one line each)."""
+    if args.scene is not None:
+        check_text(args.scene, "--scene")
+    if args.image is not None:
+        from quadrupedgpt.reasoning.images import check_image_file
+
+        check_image_file(args.image, "--image")
+    if args.json:
+        check_output_file(args.json, "--json", ".json")
+
+
 def run(args: argparse.Namespace) -> int:
+    check_inputs(args)
     config = lss_config_from_args(args)
     reasoner = reasoner_from_args(args)
     executor = executor_from_args(args)
     cache = DecisionCache(args.cache_dir) if args.cache_dir else None
-    description = args.scene or describe(args.terrain)
+    terrain = terrain_from_args(args) if args.terrain_json else args.terrain
     if args.terrain:
         get_terrain(args.terrain)
+    description = args.scene or describe(terrain)
     loc = reasoner.locate_ranges(description, args.image)
     total = planned_jobs(grid_size(loc, config), config)
     try:
@@ -115,11 +137,11 @@ def run(args: argparse.Namespace) -> int:
                                          location=loc, planned=more)
                 print(f"scene matched to benchmark terrain {match.terrain}: {match.reason}")
             else:
-                d = run_lss(args.terrain, reasoner, executor, config, cache=cache, progress=bar.update,
+                d = run_lss(terrain, reasoner, executor, config, cache=cache, progress=bar.update,
                             location=loc, planned=more)
     finally:
         executor.close()
     print(report(d))
     if args.json:
-        Path(args.json).write_text(json.dumps(d.to_dict(), indent=2))
+        write_text_atomic(args.json, json.dumps(d.to_dict(), indent=2))
     return 0

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -27,6 +27,7 @@ class SimJob:
     params: BehaviorParams
     seed: int
     control_steps: int = 250
+    episode: EpisodeConfig = EpisodeConfig()
 
 
 @dataclass(frozen=True)
@@ -42,7 +43,7 @@ def simulate(job: SimJob) -> SimOutcome:
     """Run one episode; a simulation error counts as a fall at step 0 (logged), never a crash."""
     terrain = get_terrain(job.terrain, seed=job.seed) if isinstance(job.terrain, str) else job.terrain
     try:
-        r = run_episode(terrain, job.params, job.seed, EpisodeConfig(control_steps=job.control_steps))
+        r = run_episode(terrain, job.params, job.seed, replace(job.episode, control_steps=job.control_steps))
     except Exception as exc:  # noqa: BLE001 - a candidate that breaks the simulator loses, LSS goes on
         log.warning("candidate %s on seed %d failed: %s", job.params.to_dict(), job.seed, exc)
         return SimOutcome({m: 0.0 for m in METRIC_ORDER}, 0, True, f"error: {exc}"[:200], ())
@@ -64,10 +65,11 @@ def outcomes_to_score(outcomes: Sequence[SimOutcome], from_step: int = 0, contro
 
 def score_candidates(executor: Executor, terrain: str | Terrain, candidates: Sequence[BehaviorParams],
                      seeds: Sequence[int], control_steps: int, progress: Progress | None = None,
-                     sim: Callable[[SimJob], SimOutcome] = simulate, from_step: int = 0) -> list[Score]:
+                     sim: Callable[[SimJob], SimOutcome] = simulate, from_step: int = 0,
+                     episode: EpisodeConfig = EpisodeConfig()) -> list[Score]:
     """One :class:`Score` per candidate: its mean over ``seeds`` of ``control_steps``-step episodes
-    (r_vxy from step ``from_step`` on, see :func:`outcomes_to_score`)."""
-    jobs = [SimJob(terrain, p, s, control_steps) for p in candidates for s in seeds]
+    (r_vxy from step ``from_step`` on, see :func:`outcomes_to_score`), episodes as ``episode``."""
+    jobs = [SimJob(terrain, p, s, control_steps, episode) for p in candidates for s in seeds]
     outcomes = executor.map(sim, jobs, progress)
     k = len(seeds)
     return [outcomes_to_score(outcomes[i * k:(i + 1) * k], from_step, control_steps) for i in range(len(candidates))]

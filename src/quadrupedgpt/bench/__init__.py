@@ -1,1 +1,1 @@
-"""Benchmarks; each writes its results under ``benchmarks/``."""
+"""Benchmarks; each writes its results under ``out/bench/`` (``--out-dir benchmarks``: the checked-in tables)."""

@@ -36,6 +36,7 @@ from quadrupedgpt.adaptation.simulate import mean_metrics, score_candidates
 from quadrupedgpt.bench.adaptation_report import ablation_plot, markdown
 from quadrupedgpt.bench.adaptation_sweep import SCHEDULES, full_grid, rank_correlation, sweep
 from quadrupedgpt.errors import QuadrupedGPTError
+from quadrupedgpt.outputs import check_count, check_output_dir, check_output_file
 from quadrupedgpt.reasoning.cli_args import add_reasoner_arguments, config_from_args, reasoner_from_args
 from quadrupedgpt.terrain import TERRAIN_NAMES, get_terrain
 
@@ -52,7 +53,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="selection seeds on terrains whose instance changes with the seed (uneven ground); "
                         "0: as --selection-seeds")
     p.add_argument("--json", default=None, help="also write every number to this JSON file")
-    p.add_argument("--out-dir", default="benchmarks")
+    p.add_argument("--out-dir", default="out/bench", help="report folder (benchmarks: the checked-in tables)")
     p.add_argument("--label", default="", help="suffix of the output names (adaptation_<backend><label>.md)")
     add_reasoner_arguments(p)
     add_lss_arguments(p)
@@ -111,7 +112,7 @@ def bench_terrain(terrain: str, args: argparse.Namespace, reasoner, executor, co
     bar.total += len(unique) * len(seeds)
     bar.refresh()
     scores = dict(zip(unique, score_candidates(executor, terrain, unique, seeds, config.control_steps,
-                                               bar.update)))
+                                               bar.update, episode=config.episode)))
     methods = {}
     for name, ps in sets.items():
         ss = [scores[p] for p in ps]
@@ -132,6 +133,12 @@ def terrain_list(text: str) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_count(args.eval_seeds, "--eval-seeds", 1, 10_000)
+    check_count(args.random_sets, "--random-sets", 1, 10_000)
+    check_count(args.random_terrain_seeds, "--random-terrain-seeds", 0, 10_000)
+    check_output_dir(args.out_dir)
+    if args.json:
+        check_output_file(args.json, "--json", ".json")
     terrains = terrain_list(args.terrains)
     config = lss_config_from_args(args)
     reasoner = reasoner_from_args(args)

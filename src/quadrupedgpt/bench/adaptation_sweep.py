@@ -39,7 +39,8 @@ def full_grid(terrain: str, reasoner: Reasoner, executor: Executor, config: LSSC
     candidates = candidate_grid(location.ranges(config.fallback), location.gait)
     if config.centre_candidate:
         candidates = with_centre(candidates, location.ranges(config.fallback), location.gait)
-    jobs = [SimJob(terrain, p, s, config.control_steps) for p in candidates for s in config.selection_seeds]
+    jobs = [SimJob(terrain, p, s, config.control_steps, config.episode) for p in candidates
+            for s in config.selection_seeds]
     t0 = time.perf_counter()
     outcomes: list[SimOutcome] = executor.map(simulate, jobs, progress)
     wall = time.perf_counter() - t0

@@ -11,18 +11,17 @@ import argparse
 import json
 import math
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
 from quadrupedgpt.bench.agent_tasks import AgentTask, bench_world, example_task, judge, load_tasks
+from quadrupedgpt.errors import ConfigError
+from quadrupedgpt.outputs import check_count, check_output_dir
+from quadrupedgpt.robot.processes import simulation_pool
 
 
 def run_task(task: AgentTask, seed: int, gaits: str = "presets", trace_dir: str | None = None) -> dict[str, Any]:
     """Carry out one task with the offline reasoner in a fresh simulation; the judged result."""
-    import os
-
-    os.environ.setdefault("MUJOCO_GL", "egl")
     import tempfile
 
     from quadrupedgpt.agent import Agent
@@ -79,14 +78,18 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    "('example' for the example task)")
     p.add_argument("--workers", type=int, default=2, help="parallel processes (default 2)")
     p.add_argument("--gaits", default="presets", choices=["presets", "lss"], help="gait source while walking")
-    p.add_argument("--out-dir", default="benchmarks", help="where agent.md / agent.json go")
+    p.add_argument("--out-dir", default="out/bench", help="where agent.md and agent.json go (benchmarks: the checked-in ones)")
     p.add_argument("--trace-dir", default=None, metavar="DIR", help="also keep each episode's trace here")
 
 
 def _jobs(args: argparse.Namespace) -> list[tuple[AgentTask, int]]:
     jobs = [(example_task(), s) for s in range(args.seeds)]
     jobs += [(t, 0) for t in load_tasks(args.tasks)]
-    if args.only:
+    if args.only is not None:
+        known = sorted({t.id for t, _ in jobs})
+        unknown = sorted(set(args.only) - set(known))
+        if unknown or not args.only:
+            raise ConfigError(f"--only: unknown task id(s) {unknown or '(none given)'}; known: {', '.join(known)}")
         jobs = [j for j in jobs if j[0].id in args.only]
     return jobs
 
@@ -94,10 +97,17 @@ def _jobs(args: argparse.Namespace) -> list[tuple[AgentTask, int]]:
 def run(args: argparse.Namespace) -> int:
     from quadrupedgpt.bench.agent_report import write_report
 
+    check_count(args.seeds, "--seeds", 0, 1000)
+    check_count(args.workers, "--workers", 1, 64)
+    check_output_dir(args.out_dir)
+    if args.trace_dir:
+        check_output_dir(args.trace_dir, "--trace-dir")
     jobs = _jobs(args)
+    if not jobs:
+        raise ConfigError("no task to run: --seeds 0 and no shipped task selected")
     t0 = time.perf_counter()
     rows: list[dict[str, Any]] = []
-    with ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
+    with simulation_pool(args.workers) as pool:
         futures = [pool.submit(run_task, task, seed, args.gaits, args.trace_dir) for task, seed in jobs]
         for fut in futures:
             row = fut.result()

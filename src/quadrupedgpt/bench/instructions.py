@@ -22,12 +22,13 @@ import re
 import shlex
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from quadrupedgpt.errors import ConfigError, ReasonerError
+from quadrupedgpt.outputs import check_count, check_output_dir, write_text_atomic
 from quadrupedgpt.reasoning.base import Reasoner, make_reasoner
 from quadrupedgpt.reasoning.cli_args import add_reasoner_arguments, config_from_args
 from quadrupedgpt.reasoning.offline.lexicon import canonical
@@ -91,6 +92,7 @@ class Outcome:
     executable: bool
     note: str
     seconds: float
+    attempts: list[dict[str, Any]] = field(default_factory=list)   # the LMM's, one per answer asked for
 
 
 def evaluate_one(reasoner: Reasoner, item: dict[str, Any]) -> Outcome:
@@ -106,9 +108,27 @@ def evaluate_one(reasoner: Reasoner, item: dict[str, Any]) -> Outcome:
         messages = [str(exc)] + list(getattr(exc, "attempts", []))
     pred = [token(c) for c in predicted]
     dist = edit_distance(pred, gold) / max(len(pred), len(gold), 1)
+    attempts = reasoner.drain_attempts() if hasattr(reasoner, "drain_attempts") else []
     return Outcome(item["id"], item.get("category", ""), item["instruction"], predicted, valid,
                    any("unknown skill" in m for m in messages), pred == gold, dist, executable,
-                   "; ".join(messages)[:200], time.perf_counter() - t0)
+                   "; ".join(messages)[:200], time.perf_counter() - t0, attempts)
+
+
+def lmm_calls(outcomes: Sequence[Outcome]) -> dict[str, float]:
+    """Per LMM call (one HTTP answer): how many there were, how many were schema-valid, the longest;
+    per question (a call and its retries): how many got a valid answer, the longest."""
+    calls = [a for o in outcomes for a in o.attempts]
+    groups: list[list[dict[str, Any]]] = []
+    for a in calls:                       # a question's first attempt opens it
+        if a.get("attempt") == 1 or not groups:
+            groups.append([])
+        groups[-1].append(a)
+    questions = dict(enumerate(groups))
+    n, q = max(len(calls), 1), max(len(questions), 1)
+    return {"calls": len(calls), "valid_calls": sum(bool(a.get("ok")) for a in calls) / n,
+            "max_call_s": max((a.get("seconds", 0.0) for a in calls), default=0.0),
+            "questions": len(questions), "answered": sum(any(a.get("ok") for a in v) for v in questions.values()) / q,
+            "max_question_s": max((sum(a.get("seconds", 0.0) for a in v) for v in questions.values()), default=0.0)}
 
 
 def summarise(outcomes: Sequence[Outcome]) -> dict[str, float]:
@@ -138,7 +158,15 @@ def report(outcomes: Sequence[Outcome], backend: str, command: str) -> str:
              "|---|---|---|---|---|---|",
              (f"| {s['schema_valid']:.1%} | {s['unknown_skill']:.1%} | {s['exact']:.1%} | "
               f"{s['edit_distance']:.3f} | {s['executable']:.1%} | {s['seconds']:.4f} |"), "",
-             "## By category", "", "| category | n | exact | edit distance |", "|---|---|---|---|"]
+             f"Slowest instruction: {max((o.seconds for o in outcomes), default=0.0):.2f} s.", ""]
+    c = lmm_calls(outcomes)
+    if c["calls"]:
+        lines += ["LMM calls (one HTTP answer each; a question is a call and its re-asks):", "",
+                  "| calls | schema-valid calls | slowest call | questions | answered validly | slowest question |",
+                  "|---|---|---|---|---|---|",
+                  (f"| {c['calls']} | {c['valid_calls']:.1%} | {c['max_call_s']:.1f} s | {c['questions']} | "
+                   f"{c['answered']:.1%} | {c['max_question_s']:.1f} s |"), ""]
+    lines += ["## By category", "", "| category | n | exact | edit distance |", "|---|---|---|---|"]
     for cat in dict.fromkeys(o.category for o in outcomes):
         sub = summarise([o for o in outcomes if o.category == cat])
         lines.append(f"| {cat} | {sub['n']} | {sub['exact']:.1%} | {sub['edit_distance']:.3f} |")
@@ -157,7 +185,7 @@ def report(outcomes: Sequence[Outcome], backend: str, command: str) -> str:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--data", default=None, help="a JSONL instruction set (default: the shipped one)")
-    parser.add_argument("--out-dir", default="benchmarks", help="where to write the report")
+    parser.add_argument("--out-dir", default="out/bench", help="report folder (benchmarks: the checked-in tables)")
     parser.add_argument("--limit", type=int, default=None, help="only the first N instructions")
     add_reasoner_arguments(parser)
 
@@ -173,6 +201,9 @@ def _command(args: argparse.Namespace) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.limit is not None:
+        check_count(args.limit, "--limit", 1)
+    check_output_dir(args.out_dir)
     config = config_from_args(args)
     reasoner = make_reasoner(config)
     items = load_set(args.data)[: args.limit]
@@ -180,10 +211,13 @@ def run(args: argparse.Namespace) -> int:
     text = report(outcomes, config.backend, _command(args))
     suffix = f"_{Path(args.data).stem}" if args.data else ""
     out = Path(args.out_dir) / f"instructions_{config.backend}{suffix}.md"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(text)
+    write_text_atomic(out, text)
     s = summarise(outcomes)
     print(f"{s['n']} instructions: schema-valid {s['schema_valid']:.1%}, unknown-skill {s['unknown_skill']:.1%}, "
           f"exact {s['exact']:.1%}, edit distance {s['edit_distance']:.3f}, executable {s['executable']:.1%}")
+    c = lmm_calls(outcomes)
+    if c["calls"]:
+        print(f"LMM: {c['calls']} calls, {c['valid_calls']:.1%} schema-valid, slowest {c['max_call_s']:.1f} s; "
+              f"{c['questions']} questions, {c['answered']:.1%} answered validly, slowest {c['max_question_s']:.1f} s")
     print(f"wrote {out}")
     return 0

@@ -29,6 +29,7 @@ from quadrupedgpt.adaptation.lss_cli import (
     lss_config_from_args,
 )
 from quadrupedgpt.bench.adaptation import PAPER_TERRAINS, raw_physics_steps_per_s, terrain_list
+from quadrupedgpt.outputs import check_output_dir
 from quadrupedgpt.reasoning.cli_args import add_reasoner_arguments, reasoner_from_args
 
 BUDGET_S = 60.0
@@ -36,7 +37,7 @@ BUDGET_S = 60.0
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--terrains", default=",".join(PAPER_TERRAINS), help="comma-separated terrain names")
-    p.add_argument("--out-dir", default="benchmarks")
+    p.add_argument("--out-dir", default="out/bench", help="report folder (benchmarks: the checked-in tables)")
     add_reasoner_arguments(p)
     add_lss_arguments(p)
 
@@ -78,6 +79,7 @@ def markdown(rows: list[dict[str, Any]], meta: dict[str, Any]) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_output_dir(args.out_dir)
     terrains = terrain_list(args.terrains)
     config = lss_config_from_args(args)
     reasoner = reasoner_from_args(args)

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import time
 from pathlib import Path
 
@@ -23,6 +22,7 @@ import numpy as np
 
 from quadrupedgpt.bench.mapping_metrics import IGNORED, InstanceScore, cell_centres, score_world
 from quadrupedgpt.bench.mapping_report import TARGETS, check_bad_input, render_markdown, summarise
+from quadrupedgpt.outputs import check_count, check_output_dir, check_output_file, check_seed
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -35,7 +35,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--noise", action="store_true", help="D435i-like depth noise")
     p.add_argument("--min-pixels", type=int, default=50, help="pixels for a ground-truth instance to count as seen")
     p.add_argument("--json", type=Path, default=None, help="also write all results as JSON here")
-    p.add_argument("--out-dir", type=Path, default=Path("benchmarks"))
+    p.add_argument("--out-dir", type=Path, default=Path("out/bench"), help="report folder (benchmarks: the checked-in tables)")
 
 
 def map_world(seed: int, args: argparse.Namespace) -> tuple[list[InstanceScore], int, dict]:
@@ -77,7 +77,15 @@ def map_world(seed: int, args: argparse.Namespace) -> tuple[list[InstanceScore],
 
 
 def run(args: argparse.Namespace) -> int:
-    os.environ.setdefault("MUJOCO_GL", "egl")
+    check_count(args.worlds, "--worlds", 1, 10_000)
+    check_seed(args.seed0, "--seed0")
+    check_count(args.max_spots, "--max-spots", 1, 1000)
+    check_count(args.width, "--width", 16, 4096)
+    check_count(args.height, "--height", 16, 4096)
+    check_count(args.min_pixels, "--min-pixels", 0)
+    check_output_dir(args.out_dir)
+    if args.json:
+        check_output_file(args.json, "--json", ".json")
     from tqdm import tqdm
 
     scores: list[InstanceScore] = []

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import time
 from pathlib import Path
 from typing import Any
@@ -12,22 +11,23 @@ import numpy as np
 from quadrupedgpt.navigation.config import NavConfig
 from quadrupedgpt.navigation.gaits import GaitSource
 from quadrupedgpt.navigation.optimal import shortest_path_m
-from quadrupedgpt.navigation.session import NavResult, navigate, world_sim
+from quadrupedgpt.navigation.session import NavResult, navigate, world_senses, world_sim
 from quadrupedgpt.skills.sim_runner import SimSkillRunner
 from quadrupedgpt.world.build import World
 
 
 def run_world(world: World, instruction: str, strategy: str = "costmap", config: NavConfig = NavConfig(),
-              gaits: GaitSource | None = None, video: Path | None = None) -> tuple[NavResult, dict[str, Any]]:
-    """Run ``instruction`` in ``world`` from its start marker; the result and its JSON-ready scores."""
-    os.environ.setdefault("MUJOCO_GL", "egl")
+              gaits: GaitSource | None = None, video: Path | None = None,
+              seed: int = 0) -> tuple[NavResult, dict[str, Any]]:
+    """Run ``instruction`` in ``world`` from its start marker; the result and its JSON-ready scores
+    (``seed``: the sensor noise)."""
     sim = world_sim(world)
     recorder = None
     if video is not None:
         from quadrupedgpt.navigation.video import ChaseRecorder
 
         recorder = ChaseRecorder(sim)
-    runner = SimSkillRunner(sim, on_step=recorder)
+    runner = SimSkillRunner(sim, on_step=recorder, senses=world_senses(sim, world, config.sensing, seed))
     t0, c0 = time.perf_counter(), time.process_time()
     result = navigate(runner, world, instruction, config=config, strategy=strategy, gaits=gaits)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
@@ -54,5 +54,5 @@ def run_seed(seed: int, strategy: str, config: NavConfig = NavConfig(), gaits: s
 
     ep = benchmark_episode(seed)
     source = LSSGaits(cache_dir=lss_cache_dir) if gaits == "lss" else PresetGaits()
-    _, s = run_world(World(ep.spec), ep.instruction, strategy, config, gaits=source)
+    _, s = run_world(World(ep.spec), ep.instruction, strategy, config, gaits=source, seed=seed)
     return {"seed": seed, "kind": ep.kind, "hazard_patch": ep.spec.patches[0].kind, **s}

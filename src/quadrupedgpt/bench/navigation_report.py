@@ -81,11 +81,19 @@ def _one_strategy(args: dict[str, Any]) -> str | None:
     return None if strategy == "both" else strategy
 
 
+def _variant(args: dict[str, Any]) -> tuple[str, str]:
+    ground = "blind" if args.get("blind") else args.get("ground") or "perceived"
+    return ground, args.get("state") or "estimated"
+
+
 def output_stem(args: dict[str, Any]) -> str:
-    """File name stem of a run: ``navigation`` for the default (both strategies, height map), with
-    ``_blind`` and ``_<strategy>`` for the variants, so a variant never overwrites the default's files."""
+    """File name stem of a run: ``navigation`` for the default (both strategies, the perceived map and
+    the estimated state), with ``_blind`` / ``_ground-truth``, ``_state-truth`` and ``_<strategy>`` for
+    the variants, so a variant never overwrites the default's files."""
     strategy = _one_strategy(args)
-    return "navigation" + ("_blind" if args.get("blind") else "") + (f"_{strategy}" if strategy else "")
+    ground, state = _variant(args)
+    return ("navigation" + ("_blind" if ground == "blind" else f"_ground-{ground}" if ground != "perceived" else "")
+            + (f"_state-{state}" if state != "estimated" else "") + (f"_{strategy}" if strategy else ""))
 
 
 def command_line(args: dict[str, Any]) -> str:
@@ -99,8 +107,11 @@ def command_line(args: dict[str, Any]) -> str:
     parts.append(f"--workers {args.get('workers')}")
     if args.get("timeout_s") not in (None, 60.0):
         parts.append(f"--timeout-s {args['timeout_s']}")
-    if args.get("blind"):
-        parts.append("--blind")
+    ground, state = _variant(args)
+    if ground != "perceived":
+        parts.append(f"--ground {ground}")
+    if state != "estimated":
+        parts.append(f"--state {state}")
     if args.get("gaits") == "lss":
         parts.append("--gaits lss")
     return " ".join(parts)
@@ -109,11 +120,15 @@ def command_line(args: dict[str, Any]) -> str:
 def write_markdown(path: Path, summary: dict[str, dict[str, Any]], results: Sequence[dict[str, Any]],
                    media: dict[str, str], args: dict[str, Any]) -> Path:
     strategy = _one_strategy(args)
-    variant = ", ".join(([] if not args.get("blind") else ["blind controller (no height map)"])
+    ground, state = _variant(args)
+    variant = ", ".join(({"perceived": [], "blind": ["blind controller (no height map)"],
+                          "truth": ["the world's own heights as the controller's ground"]}[ground])
+                        + ([] if state == "estimated" else ["the simulator's exact state"])
                         + ([f"{strategy} strategy only"] if strategy else []))
     lines = ["# Navigation benchmark: navigate_to in closed loop" + (f", {variant}" if variant else ""), "",
              (f"Command: `{command_line(args)}`. Oracle segmenter, offline "
               f"reasoner, {'LSS decisions' if args.get('gaits') == 'lss' else 'expert gait presets'} per terrain, head camera 160x120 at 5 Hz, commands at 50 Hz, "
+              f"ground {ground}, state {state} (the controller's and the mapper's; judges read the simulator), "
               f"MPC at 200 Hz physics; timeout {args.get('timeout_s')} s. Machine: {platform.machine()}, "
               f"{args.get('workers')} worker process(es) on a shared machine. Real-time factor: simulated "
               "time over wall time, everything included (rendering, mapping, planning, control, physics); "

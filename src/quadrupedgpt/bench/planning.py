@@ -29,6 +29,7 @@ from quadrupedgpt.mapping.geometry import Pose2D
 from quadrupedgpt.mapping.gridworld import look_pose
 from quadrupedgpt.mapping.mapper import Mapper
 from quadrupedgpt.mapping.pictures import save_map_figure
+from quadrupedgpt.outputs import check_count, check_output_dir, check_output_file
 from quadrupedgpt.perception.frame import CameraIntrinsics
 from quadrupedgpt.planning.costmap import from_grid
 from quadrupedgpt.planning.fmm import speed_from_cost
@@ -44,7 +45,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--repeats", type=int, default=7, help="timed runs per plan (median reported)")
     p.add_argument("--cores", type=int, default=1, help="pin to this many CPU cores (0: leave as is)")
     p.add_argument("--json", help="also write the numbers to this JSON file")
-    p.add_argument("--out-dir", default="benchmarks")
+    p.add_argument("--out-dir", default="out/bench", help="report folder (benchmarks: the checked-in tables)")
 
 
 def _timed_ms(fn, repeats: int) -> tuple[float, float, object]:
@@ -147,6 +148,11 @@ def markdown(rows: list[dict], maps: dict, rendered: dict[str, dict], command: s
 
 
 def run(args: argparse.Namespace) -> int:
+    check_count(args.repeats, "--repeats", 1, 1000)
+    check_count(args.cores, "--cores", 0, 4096)
+    check_output_dir(args.out_dir)
+    if args.json:
+        check_output_file(args.json, "--json", ".json")
     cores = "unchanged"
     if args.cores > 0 and hasattr(os, "sched_setaffinity"):
         allowed = sorted(os.sched_getaffinity(0))[: args.cores]

@@ -7,7 +7,6 @@ that knew the room would take)."""
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
 
@@ -28,7 +27,6 @@ TASKS = (
 
 def explore_rows(max_steps: int = 80, step_m: float = 0.6) -> dict[str, dict]:
     """One run per task; numbers by world name."""
-    os.environ.setdefault("MUJOCO_GL", "egl")
     from quadrupedgpt.perception.camera import Camera
     from quadrupedgpt.perception.camera_pose import pose_from_yaw_pitch
     from quadrupedgpt.perception.oracle import OracleSegmenter

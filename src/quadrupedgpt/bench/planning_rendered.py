@@ -10,7 +10,6 @@ mapper, then the navigator under two cost tables.
 
 from __future__ import annotations
 
-import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -54,7 +53,6 @@ def _dense(P: np.ndarray) -> np.ndarray:
 
 def scene_rows(scene: RenderedScene, out_dir: Path, width: int = 320, height: int = 240) -> dict:
     """Map one world from scripted poses, plan with each table, write a picture per table."""
-    os.environ.setdefault("MUJOCO_GL", "egl")
     from quadrupedgpt.perception.camera import Camera
     from quadrupedgpt.perception.oracle import OracleSegmenter
     from quadrupedgpt.world.poses import scripted_poses

@@ -18,12 +18,13 @@ from quadrupedgpt.behavior import BehaviorParams
 from quadrupedgpt.locomotion.controller import VelocityCommand
 from quadrupedgpt.locomotion.episode import make_sim
 from quadrupedgpt.locomotion.mpc_controller import MPCController
+from quadrupedgpt.outputs import check_number, check_output_dir
 from quadrupedgpt.terrain import get_terrain
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seconds", type=float, default=10.0, help="simulated seconds per measurement")
-    p.add_argument("--out-dir", default="benchmarks")
+    p.add_argument("--out-dir", default="out/bench", help="report folder (benchmarks: the checked-in tables)")
 
 
 def measure(seconds: float) -> dict[str, float]:
@@ -41,7 +42,7 @@ def measure(seconds: float) -> dict[str, float]:
     cmd = VelocityCommand(vx=1.0)
     t0 = time.perf_counter()
     for _ in range(n):
-        sim.apply_torques(ctrl.compute(sim.state(), cmd, params))
+        sim.apply_command(ctrl.compute(sim.state(), cmd, params))
         sim.step()
     full = time.perf_counter() - t0
     sim_s = n * 0.005
@@ -58,6 +59,8 @@ def _pin_to_one_core() -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_number(args.seconds, "--seconds", 0.1, 600)
+    check_output_dir(args.out_dir)
     pinned = _pin_to_one_core()
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     r = measure(args.seconds)

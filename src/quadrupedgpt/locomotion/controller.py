@@ -1,7 +1,8 @@
 """The ``Controller`` protocol and the velocity command.
 
-A controller maps the robot state, a velocity command and behaviour parameters to joint torques at the
-physics rate. The model-based default is :class:`~quadrupedgpt.locomotion.mpc_controller.MPCController`;
+A controller maps the robot state, a velocity command and behaviour parameters to a motor command
+(:class:`~quadrupedgpt.robot.command.MotorCommand`: per joint set-points, PD gains and a feed-forward
+torque, what a Go2's ``LowCmd`` carries) at the physics rate. The model-based default is :class:`~quadrupedgpt.locomotion.mpc_controller.MPCController`;
 a learned policy (e.g. a Walk These Ways ONNX export) implements the same three methods, keeping its own
 gait clock so that rewards can read the desired contact states.
 """
@@ -17,6 +18,7 @@ import numpy as np
 from quadrupedgpt.behavior import BehaviorParams
 from quadrupedgpt.errors import ConfigError
 from quadrupedgpt.robot.base import RobotState
+from quadrupedgpt.robot.command import MotorCommand
 
 MAX_VX_MPS, MAX_VY_MPS, MAX_WZ_RPS = 2.0, 1.0, 2.0
 
@@ -49,8 +51,9 @@ class Controller(Protocol):
     def reset(self, state: RobotState, params: BehaviorParams) -> None:
         """Start a new episode from ``state`` (the gait clock restarts)."""
 
-    def compute(self, state: RobotState, command: VelocityCommand, params: BehaviorParams) -> np.ndarray:
-        """(12,) joint torques for the next physics step."""
+    def compute(self, state: RobotState, command: VelocityCommand, params: BehaviorParams) -> MotorCommand:
+        """The motor command for the next physics step (set-points, gains, feed-forward torques; a pure
+        torque controller returns ``MotorCommand.torques(tau)``)."""
 
     def desired_contact(self) -> np.ndarray:
         """(4,) smoothed desired contact C_cmd of each foot at the current gait phase."""

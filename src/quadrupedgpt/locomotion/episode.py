@@ -2,10 +2,13 @@
 
 An episode is ``control_steps`` control steps at ``control_hz`` (250 at 50 Hz: 5 s), each of
 ``physics_steps_per_control`` physics steps at which the controller runs. The seed sets the terrain
-instance (uneven ground) and a small perturbation of the start (yaw ±0.05 rad, position ±2 cm).
+draw (a benchmark terrain's jittered treads, risers or slope, or the uneven ground) and the start pose
+(position within ±0.1 m, heading within ±0.3 rad).
 A fall ends the episode: base below ``fall_height_m`` above the ground, tilt beyond ``fall_tilt_rad``,
-or the base touching the ground. Metrics are percent of the maximum episodic reward (a step after a
-fall earns nothing).
+or the base touching the ground. So does a simulation that can no longer be trusted
+(:func:`~quadrupedgpt.robot.health.unstable_reason`: a MuJoCo warning, a non-finite state, sensor
+reading or torque), reported as ``unstable`` and never as a fall or a success. Metrics are percent of
+the maximum episodic reward (a step after a fall or an unstable end earns nothing).
 """
 
 from __future__ import annotations
@@ -16,12 +19,18 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from quadrupedgpt.behavior import BehaviorParams
+from quadrupedgpt.errors import RobotError
+from quadrupedgpt.estimation.senses import HeightFn, RobotSenses, SensingConfig
 from quadrupedgpt.locomotion.controller import Controller, VelocityCommand
 from quadrupedgpt.locomotion.mpc_controller import MPCController, MPCControllerConfig
 from quadrupedgpt.locomotion.rewards import METRICS, step_metrics
+from quadrupedgpt.robot.dynamics import Dynamics, DynamicsRanges
 from quadrupedgpt.robot.go2 import HIP_OFFSETS, LEG_SIDE, standing_pose
-from quadrupedgpt.robot.sim import SimGo2, build_model
+from quadrupedgpt.robot.health import unstable_reason
+from quadrupedgpt.robot.sim import CONTROL_DT_S, SimGo2, build_model
 from quadrupedgpt.terrain import Terrain, get_terrain
+
+DYNAMICS_STREAM = 0x44594E  # the dynamics draw's stream (beside the start pose's), "DYN"
 
 
 @dataclass(frozen=True)
@@ -35,10 +44,23 @@ class EpisodeConfig:
     # after the metric window, keep walking up to this many control steps more (or until the tile
     # edge) to record whether and when the robot crosses to the edge; metrics use the window only
     crossing_steps: int = 0
-    # the controller reads the terrain's heights (an elevation map) rather than walking blind
-    perceptive: bool = True
+    # what the controller senses: the ground (perceived elevation map, the terrain's truth, or blind) and
+    # the base state (estimated from the IMU, encoders and feet, or the simulator's truth)
+    sensing: SensingConfig = field(default_factory=SensingConfig)
+    # the robot model: "own" (robot/assets/go2.xml) or "menagerie" (the official one, MENAGERIE_ROOT)
+    model: str = "own"
     # the default MPC controller's settings (None: MPCControllerConfig()); ignored with a factory
     controller: MPCControllerConfig | None = None
+    # the seed's start pose: position within +-start_offset_m of the start platform's centre, heading
+    # within +-start_yaw_rad of +x
+    start_offset_m: float = 0.1
+    start_yaw_rad: float = 0.3
+    # varied dynamics: drawn per episode from these ranges (the seed's own stream), or None: nominal
+    randomize: DynamicsRanges | None = None
+
+    def conditions(self) -> dict:
+        """What this episode's robot could sense and was: ground, state, model, randomize."""
+        return {**self.sensing.describe(), "model": self.model, "randomize": self.randomize is not None}
 
 
 @dataclass
@@ -55,19 +77,37 @@ class EpisodeResult:
     per_step: np.ndarray               # (steps, 4) r_vxy, r_wz, r_cf, r_cv
     sim_time_s: float
     edge_time_s: float | None = None   # when the base first passed the tile edge (None: never)
+    conditions: dict = field(default_factory=dict)    # EpisodeConfig.conditions()
+    dynamics: dict = field(default_factory=dict)      # the drawn Dynamics
+    unstable: str | None = None        # why the simulation stopped being trustworthy (None: it never did)
+    events: list[str] = field(default_factory=list)   # what the senses noticed (RobotSenses.events)
+
+    @property
+    def ending(self) -> str:
+        """``unstable``, ``fell`` or ``completed``."""
+        return "unstable" if self.unstable else "fell" if self.fell else "completed"
 
     def summary(self) -> dict:
         return {"terrain": self.terrain, "seed": self.seed, "params": self.params, "steps": self.steps,
+                "ending": self.ending, "unstable": self.unstable,
                 "fell": self.fell, "fall_reason": self.fall_reason, "distance_m": round(self.distance_m, 3),
                 "crossed_edge": self.crossed_edge, "edge_time_s": self.edge_time_s,
-                **{k: round(v, 2) for k, v in self.metrics.items()}}
+                **{k: round(v, 2) for k, v in self.metrics.items()},
+                "conditions": self.conditions, "dynamics": self.dynamics, "events": self.events}
 
 
-def make_sim(terrain: Terrain, seed: int, params: BehaviorParams) -> SimGo2:
-    """The Go2 standing on the terrain's start platform, perturbed by ``seed``."""
+def episode_dynamics(seed: int, ranges: DynamicsRanges | None) -> Dynamics:
+    """The varied dynamics of episode ``seed`` (nominal without ``ranges``), from a stream of its own."""
+    return Dynamics() if ranges is None else ranges.draw(np.random.default_rng([seed, DYNAMICS_STREAM]))
+
+
+def make_sim(terrain: Terrain, seed: int, params: BehaviorParams, offset_m: float = 0.1,
+             yaw_rad: float = 0.3, dynamics: Dynamics = Dynamics(), source: str = "own") -> SimGo2:
+    """The Go2 (model ``source``) standing on the terrain's start platform, moved by ``seed`` within
+    ``offset_m`` and turned within ``yaw_rad``, with ``dynamics``."""
     rng = np.random.default_rng(seed)
-    dx, dy = rng.uniform(-0.02, 0.02, 2)
-    yaw = float(rng.uniform(-0.05, 0.05))
+    dx, dy = rng.uniform(-offset_m, offset_m, 2)
+    yaw = float(rng.uniform(-yaw_rad, yaw_rad))
     h = float(np.clip(params.body_height_m, 0.2, 0.34))
     # each foot on the ground under it; the base h above the mean of those heights
     c, s = np.cos(yaw), np.sin(yaw)
@@ -77,38 +117,78 @@ def make_sim(terrain: Terrain, seed: int, params: BehaviorParams) -> SimGo2:
     ground = np.asarray(terrain.height_at(fx, fy), dtype=float)
     base_ground = float(ground.mean())
     drop = np.clip(base_ground - ground, -0.08, 0.08)
-    sim = SimGo2(build_model(terrain), start_pos=(dx, dy, base_ground))
+    model = build_model(terrain, source=source, dynamics=None if dynamics.nominal else dynamics)
+    sim = SimGo2(model, start_pos=(dx, dy, base_ground), latency_steps=dynamics.latency_steps(CONTROL_DT_S))
     sim.reset(q=standing_pose(h, params.stance_width_m, drop), base_height_m=h + 0.005, yaw_rad=yaw)
     return sim
 
 
 def run_episode(terrain: Terrain | str, params: BehaviorParams, seed: int = 0,
                 config: EpisodeConfig = EpisodeConfig(),
-                controller_factory: Callable[..., Controller] | None = None,
-                on_control_step: Callable[[SimGo2], None] | None = None) -> EpisodeResult:
-    """Run one episode and return its metrics; never raises on a fall."""
+                controller_factory: Callable[[HeightFn | None], Controller] | None = None,
+                on_control_step: Callable[[SimGo2], None] | None = None,
+                on_senses: Callable[[RobotSenses], None] | None = None) -> EpisodeResult:
+    """Run one episode and return its metrics; never raises on a fall or an unstable simulation.
+    ``controller_factory(ground)`` builds another controller on the sensed ground (a height function,
+    or None when blind); ``on_control_step(sim)`` runs after each control step; ``on_senses(senses)``
+    once, with the episode's :class:`RobotSenses` before it starts (benchmarks that watch the map)."""
     if isinstance(terrain, str):
         terrain = get_terrain(terrain, seed=seed)
-    sim = make_sim(terrain, seed, params)
-    if controller_factory is None:
-        ctrl = MPCController(config.controller or MPCControllerConfig(),
-                             ground_height=terrain.height_at if config.perceptive else None)
-    else:
-        ctrl = controller_factory()
-    state = sim.state()
-    ctrl.reset(state, params)
+    dynamics = episode_dynamics(seed, config.randomize)
+    sim = make_sim(terrain, seed, params, config.start_offset_m, config.start_yaw_rad, dynamics, config.model)
+    senses = RobotSenses(sim, config.sensing, truth_ground=terrain.height_at, seed=seed,
+                         noise_scale=dynamics.sensor_noise)
+    try:
+        if controller_factory is None:
+            ctrl = MPCController(config.controller or MPCControllerConfig(), ground_height=senses.ground_height,
+                                 joint_damping=sim.joint_damping, speed_limit=senses.speed_limit)
+        else:
+            ctrl = controller_factory(senses.ground_height)
+        if on_senses is not None:
+            on_senses(senses)
+        sensed = senses.start()
+        ctrl.reset(sensed, params)
+        result = _walk(sim, senses, ctrl, terrain, params, seed, config, dynamics, on_control_step)
+        result.events = list(senses.events)
+        return result
+    finally:
+        senses.close()
+
+
+def _walk(sim: SimGo2, senses: RobotSenses, ctrl: Controller, terrain: Terrain, params: BehaviorParams,
+          seed: int, config: EpisodeConfig, dynamics: Dynamics,
+          on_control_step: Callable[[SimGo2], None] | None) -> EpisodeResult:
     substeps = max(1, int(round(1.0 / (config.control_hz * sim.control_dt_s))))
     cmd = config.command
     cmd_arr = cmd.as_array()
+    state = sim.state()                      # the truth: the judge's
+    sensed = senses.state
     start_x = state.base_pos[0]
     per_step = np.zeros((config.control_steps, len(METRICS)))
-    fell, reason, steps, at_edge, edge_time = False, None, 0, False, None
+    fell, reason, steps, at_edge, edge_time, unstable = False, None, 0, False, None, None
+    good = state                       # the last state read from a trustworthy simulation
     for k in range(config.control_steps + config.crossing_steps):
         for _ in range(substeps):
-            state = sim.state()
-            sim.apply_torques(ctrl.compute(state, cmd, params))
-            sim.step()
-        state = sim.state()
+            unstable = unstable_reason(sim.data, sensed)     # a controller fed NaN may never return
+            if unstable is not None:
+                break
+            try:
+                out = ctrl.compute(sensed, cmd, params)
+                sim.apply_command(out)
+                sim.step()
+                sensed = senses.observe(out)
+            except RobotError as exc:             # a motor command or a sensor reading not finite
+                unstable = str(exc)
+                break
+            if hasattr(ctrl, "latency_s"):
+                ctrl.latency_s = senses.latency_s
+        unstable = unstable or unstable_reason(sim.data)
+        if unstable is not None:
+            if k < config.control_steps:
+                per_step[k:] = 0.0
+                steps = k + 1
+            break
+        state = good = sim.state()
         in_window = k < config.control_steps
         if in_window:
             m = step_metrics(state.base_lin_vel_body[:2], float(state.base_ang_vel[2]), cmd_arr,
@@ -130,12 +210,13 @@ def run_episode(terrain: Terrain | str, params: BehaviorParams, seed: int = 0,
                 break
         if not in_window and edge_time is not None:
             break
-    distance = float(state.base_pos[0] - start_x)
+    distance = float(good.base_pos[0] - start_x)
     denom = steps if at_edge else config.control_steps
     metrics = {name: float(per_step[:, i].sum() / denom * 100) for i, name in enumerate(METRICS)}
     crossed = edge_time is not None
     return EpisodeResult(terrain.name or type(terrain).__name__, params.to_dict(), seed, steps, fell, reason,
-                         distance, crossed, metrics, per_step[:steps], sim.time_s, edge_time)
+                         distance, crossed, metrics, per_step[:steps], sim.time_s, edge_time,
+                         config.conditions(), dynamics.to_dict(), unstable)
 
 
 def _fall_reason(sim: SimGo2, state, terrain: Terrain, config: EpisodeConfig) -> str | None:

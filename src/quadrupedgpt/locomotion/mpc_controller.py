@@ -8,7 +8,9 @@ Per physics step (200 Hz):
     the friction pyramid about the map's normal under that foot (:func:`.terrain_estimate.map_normals`), so that a foot
     on a steep face of rough ground is not pushed down it;
   * stance legs apply τ = −Jᵀ f; swing legs follow the swing trajectory (apex h_f) towards a Raibert
-    foothold placed at the stance width s_y with Cartesian PD, τ = Jᵀ (K_p e + K_d ė).
+    foothold placed at the stance width s_y: the motor drivers track its inverse kinematics with joint
+    PD on top of the gravity/Coriolis feed-forward (the output is a :class:`MotorCommand`, so a late
+    command delays set-points, not the feedback).
 
 With an elevation map and an edge ahead (a rise steeper than ``edge_slope``), three step-down aids
 switch on for a while: swing feet clear the map's edges (:func:`.swing.clearance_profile`), footholds
@@ -24,7 +26,7 @@ Body heights outside what the Go2's legs can hold while walking are clipped to
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable
 
 import numpy as np
@@ -38,6 +40,7 @@ from quadrupedgpt.locomotion.terrain_estimate import (GroundPlane, MapGround, ad
                                                       shin_clear_footholds)
 from quadrupedgpt.robot import go2
 from quadrupedgpt.robot.base import RobotState
+from quadrupedgpt.robot.command import MotorCommand
 
 log = logging.getLogger(__name__)
 _WARNED_HEIGHTS: set[float] = set()
@@ -48,8 +51,6 @@ class MPCControllerConfig:
     physics_dt_s: float = 0.005
     mpc_period_steps: int = 4
     mpc: MPCConfig = field(default_factory=MPCConfig)
-    swing_kp: tuple[float, float, float] = (700.0, 700.0, 900.0)
-    swing_kd: tuple[float, float, float] = (25.0, 25.0, 25.0)
     stance_kd: float = 0.0
     swing_joint_kp: float = 120.0
     swing_joint_kd: float = 3.0
@@ -74,21 +75,33 @@ class MPCControllerConfig:
     # while it keeps reaching down at touchdown_reach_mps
     touchdown_hold_s: float = 0.15
     touchdown_reach_mps: float = 1.0
+    # a command acts after the link's latency: the MPC plans from the state that far ahead and swing
+    # set-points are taken that far along the swing; this is the latency assumed until the loop sets
+    # ``MPCController.latency_s`` (from :class:`~quadrupedgpt.estimation.latency.LatencyEstimator`)
+    latency_comp_s: float = 0.0
 
 
 class MPCController:
     """Model-based controller implementing :class:`~quadrupedgpt.locomotion.controller.Controller`."""
 
     def __init__(self, config: MPCControllerConfig = MPCControllerConfig(),
-                 ground_height: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None):
+                 ground_height: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
+                 joint_damping: np.ndarray | None = None,
+                 speed_limit: Callable[[RobotState, np.ndarray], float] | None = None):
         """``ground_height(x, y)``: an elevation map (vectorised, world frame). Without one the
-        controller is blind and estimates the ground plane from its feet."""
+        controller is blind and estimates the ground plane from its feet. ``joint_damping`` (12,)
+        N m s/rad: the viscous damping of the robot's joints (a parameter of its model, e.g.
+        ``SimGo2.joint_damping``), which the feed-forward torque compensates, τ += d q̇.
+        ``speed_limit(state, v_world_xy)``: the most speed (m/s) the senses allow along the commanded
+        velocity (``RobotSenses.speed_limit``: slower before unseen ground, a stop when the depth
+        camera is stale); the command's v_x, v_y are scaled down to it, its yaw rate kept."""
         self.cfg = config
         self.ground_height = ground_height
+        self.speed_limit = speed_limit
+        self.joint_damping = np.zeros(12) if joint_damping is None else np.asarray(joint_damping, dtype=float)
         self.mpc = ConvexMPC(SRBModel(go2.TOTAL_MASS_KG, go2.INERTIA_BODY.copy()), config.mpc)
         self.clock = GaitClock()
-        self._kp = np.diag(config.swing_kp)
-        self._kd = np.diag(config.swing_kd)
+        self.latency_s = config.latency_comp_s     # the link's latency, set by the loop as it measures it
 
     # -- Controller protocol ---------------------------------------------------------------------
     def reset(self, state: RobotState, params: BehaviorParams) -> None:
@@ -111,7 +124,7 @@ class MPCController:
     def desired_contact(self) -> np.ndarray:
         return desired_contact(self.clock.foot_phases())
 
-    def compute(self, state: RobotState, command: VelocityCommand, params: BehaviorParams) -> np.ndarray:
+    def compute(self, state: RobotState, command: VelocityCommand, params: BehaviorParams) -> MotorCommand:
         cfg = self.cfg
         self.clock.gait, self.clock.freq_hz = params.gait, params.step_freq_hz
         height = self._reachable_height(params.body_height_m)
@@ -134,6 +147,11 @@ class MPCController:
         yaw = float(state.rpy[2])
         c, s = np.cos(yaw), np.sin(yaw)
         v_cmd_w = np.array([c * command.vx - s * command.vy, s * command.vx + c * command.vy])
+        if self.speed_limit is not None:
+            speed, limit = float(np.hypot(*v_cmd_w)), self.speed_limit(state, v_cmd_w)
+            if speed > limit:
+                k = max(limit, 0.0) / speed
+                command, v_cmd_w = replace(command, vx=command.vx * k, vy=command.vy * k), v_cmd_w * k
         solve = self._steps % cfg.mpc_period_steps == 0
         if solve:
             self._watch_edges(state, yaw)
@@ -144,7 +162,8 @@ class MPCController:
             self.solved_stance = stance.copy()
         self._steps += 1
 
-        tau = np.zeros(12)
+        tau, q_des, dq_des = np.zeros(12), state.q.copy(), np.zeros(12)
+        kp, kd = np.zeros(12), np.zeros(12)
         progress = self.clock.swing_progress()
         t_swing = self.clock.swing_duration_s
         for leg in range(4):
@@ -161,19 +180,22 @@ class MPCController:
                 if self.step_down_active and cfg.swing_clearance_m is not None:
                     profile = clearance_profile(self.ground_height, self.swing_start[leg], pf,
                                                 foot_radius_m=go2.FOOT_RADIUS_M, margin_m=cfg.swing_clearance_m)
-                p_des, v_des = swing_reference_clear(self.swing_start[leg], pf, progress[leg], t_swing,
+                ahead = min(progress[leg] + self.latency_s / t_swing, 1.0)      # where it acts
+                p_des, v_des = swing_reference_clear(self.swing_start[leg], pf, ahead, t_swing,
                                                      params.swing_height_m, profile)
                 if self._hold_s > 0.0 and not contact[leg]:     # touch-down is late: keep reaching down
                     p_des[2] -= cfg.touchdown_reach_mps * self._hold_s
                     v_des[2] = -cfg.touchdown_reach_mps
                 self.foot_target[leg] = p_des
-                tau[sl] = self._swing_torque(state, leg, p_des, v_des)
+                q_des[sl], dq_des[sl] = self._swing_joints(state, leg, p_des, v_des)
+                tau[sl] = state.joint_bias[sl]
+                kp[sl], kd[sl] = cfg.swing_joint_kp, cfg.swing_joint_kd
         if self._late_touchdown(state, stance):
             self._hold_s += cfg.physics_dt_s
         else:
             self._hold_s = 0.0
             self.clock.advance(cfg.physics_dt_s)
-        return tau
+        return MotorCommand(q=q_des, dq=dq_des, kp=kp, kd=kd, tau=tau + self.joint_damping * state.dq)
 
     @property
     def step_down_active(self) -> bool:
@@ -210,9 +232,11 @@ class MPCController:
         return bool(np.any(feet[:, 2] - go2.FOOT_RADIUS_M - ground > 0.015))
 
     # -- pieces ----------------------------------------------------------------------------------
-    def _swing_torque(self, state: RobotState, leg: int, p_des: np.ndarray, v_des: np.ndarray) -> np.ndarray:
-        """Joint-space PD towards the inverse kinematics of the swing reference, plus gravity/Coriolis
-        compensation: τ = K_p (q* − q) + K_d (q̇* − q̇) + τ_bias, with q̇* = J⁻¹ (v* − v_base-induced)."""
+    def _swing_joints(self, state: RobotState, leg: int, p_des: np.ndarray,
+                      v_des: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Joint set-points of a swing leg: the inverse kinematics q* of the swing reference and
+        q̇* = J⁻¹ (v* − v_base-induced); the motor drivers track them with PD (``swing_joint_kp``,
+        ``swing_joint_kd``) on top of the gravity/Coriolis feed-forward."""
         sl = slice(3 * leg, 3 * leg + 3)
         J = state.foot_jac[leg]
         p_leg = state.base_rot.T @ (p_des - state.base_pos) - go2.HIP_OFFSETS[leg]
@@ -222,10 +246,25 @@ class MPCController:
             dq_des = np.linalg.solve(J, v_rel)
         except np.linalg.LinAlgError:
             dq_des = np.zeros(3)
-        dq_des = np.minimum(np.maximum(dq_des, -30.0), 30.0)
-        cfg = self.cfg
-        return cfg.swing_joint_kp * (q_des - state.q[sl]) + cfg.swing_joint_kd * (dq_des - state.dq[sl]) \
-            + state.joint_bias[sl]
+        return q_des, np.minimum(np.maximum(dq_des, -30.0), 30.0)
+
+    def _predict(self, x0: np.ndarray, state: RobotState, stance: np.ndarray, dt: float) -> np.ndarray:
+        """The single-rigid-body state ``dt`` ahead under the forces now applied by the standing feet
+        (a command sent now acts that much later): constant accelerations over ``dt``."""
+        f = self.forces * stance[:, None]
+        com = x0[3:6]
+        acc = f.sum(axis=0) / go2.TOTAL_MASS_KG - np.array([0.0, 0.0, 9.81])
+        R = state.base_rot
+        torque = np.cross(state.foot_pos - com, f).sum(axis=0)
+        ang_acc = R @ np.linalg.solve(go2.INERTIA_BODY, R.T @ torque)
+        out = x0.copy()
+        out[3:6] += x0[9:12] * dt + 0.5 * acc * dt * dt
+        out[9:12] += acc * dt
+        w = x0[6:9] + 0.5 * ang_acc * dt
+        c, s = np.cos(x0[2]), np.sin(x0[2])
+        out[0:3] += np.array([[c, s, 0], [-s, c, 0], [0, 0, 1]]) @ w * dt
+        out[6:9] += ang_acc * dt
+        return out
 
     def _reachable_height(self, h: float) -> float:
         clipped = min(max(float(h), go2.MIN_BODY_HEIGHT_M), go2.MAX_BODY_HEIGHT_M)
@@ -268,6 +307,8 @@ class MPCController:
         com = state.base_pos + R @ go2.COM_OFFSET_BODY
         rpy = state.rpy
         x0 = np.concatenate([rpy, com, R @ state.base_ang_vel, state.base_lin_vel])
+        if self.latency_s > 0:
+            x0 = self._predict(x0, state, stance, self.latency_s)
         k = np.arange(1, n + 1)[:, None]
         self.plane.update(state.base_pos[:2], float(rpy[2]))
         pitch_t, roll_t = self.plane.pitch_roll(rpy[2])

@@ -36,9 +36,11 @@ def resolve_params(spec: str | None, terrain: str) -> BehaviorParams:
     if spec == "default":
         return BehaviorParams()
     if spec.lstrip().startswith("{"):
+        if len(spec) > 10_000:
+            raise ConfigError(f"--params is {len(spec)} characters long; a parameter object is far shorter")
         try:
             data = json.loads(spec)
-        except json.JSONDecodeError as exc:
-            raise ConfigError(f"--params is not valid JSON: {exc}") from None
+        except (ValueError, RecursionError) as exc:   # JSONDecodeError, too deep, too many digits
+            raise ConfigError(f"--params is not valid JSON: {str(exc)[:120]}") from None
         return BehaviorParams.from_dict(data)
-    raise ConfigError(f"unknown parameter preset {spec!r}; allowed: {', '.join(PRESET_NAMES)} or a JSON object")
+    raise ConfigError(f"unknown parameter preset {spec[:60]!r}; allowed: {', '.join(PRESET_NAMES)} or a JSON object")

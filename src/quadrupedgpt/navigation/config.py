@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from quadrupedgpt.errors import ConfigError
+from quadrupedgpt.estimation.senses import SensingConfig
 from quadrupedgpt.planning.follow import FollowConfig
 from quadrupedgpt.planning.navigator import NavigatorConfig
 
@@ -14,7 +15,8 @@ class NavConfig:
     """``camera_hz``: frames rendered and mapped; the navigator replans every ``plan_every`` frames;
     ``command_hz``: velocity commands (and gait checks) to the controller, which runs at the physics
     rate. The map is centred on the start and reaches ``map_margin_m`` past the world's farthest
-    corner. ``perceptive``: the controller reads the world's height map (else it walks blind).
+    corner. ``sensing``: what the robot's controllers read (default: the elevation map from its depth
+    camera and the estimated state; ``ground="truth"`` / ``"blind"``, ``state="truth"`` are ablations).
     ``max_recoveries``: stand_up attempts after a fall before the episode fails. At the end the
     controller walks in place for ``settle_s`` and then on, for at most ``feet_down_s``, until all four
     feet touch: a trot stopped mid-step stands on one diagonal pair with the other swinging, and a
@@ -28,7 +30,7 @@ class NavConfig:
     timeout_s: float = 60.0
     success_radius_m: float = 0.5
     max_recoveries: int = 1
-    perceptive: bool = True
+    sensing: SensingConfig = field(default_factory=SensingConfig)
     accel_mps2: float = 1.0
     yaw_accel_rps2: float = 4.0
     blend_s: float = 0.6

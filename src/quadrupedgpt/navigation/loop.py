@@ -9,12 +9,15 @@ rate through :meth:`SimSkillRunner.drive`, which also stops on a fall.
 
 Endings (:class:`Ending`): ``reached`` (the navigator is within ``success_radius_m`` of the goal
 instance), ``timeout``, ``fell`` (a fall after ``max_recoveries`` stand_up attempts), ``no_reachable_goal``
-(the goal is not in memory, or walled in by cost-1 cells, and no reachable frontier is left).
+(the goal is not in memory, or walled in by cost-1 cells, and no reachable frontier is left),
+``camera_lost`` (the camera or the segmenter stopped delivering: a PerceptionError or RenderError) and
+``unstable`` (the simulation stopped being trustworthy, see :mod:`quadrupedgpt.robot.health`).
 A terrain must be seen ahead for ``switch_dwell_s`` before the gait switches (no flapping at edges).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 import math
 import time
@@ -22,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from quadrupedgpt.errors import PerceptionError
 from quadrupedgpt.locomotion.controller import VelocityCommand
 from quadrupedgpt.locomotion.mpc_controller import MPCController
 from quadrupedgpt.mapping.detections import Detection
@@ -33,9 +37,10 @@ from quadrupedgpt.navigation.gaits import GaitBlender, GaitSource, benchmark_ter
 from quadrupedgpt.navigation.heightmap import HeightMap
 from quadrupedgpt.navigation.monitor import Monitor, fall_reason
 from quadrupedgpt.navigation.task import NavTask
-from quadrupedgpt.perception.camera import Camera
+from quadrupedgpt.perception.camera import Camera, camera_mount
 from quadrupedgpt.planning.follow import velocity_command
 from quadrupedgpt.planning.navigator import NavGoal, Navigator, NavStatus, NavStep
+from quadrupedgpt.render import RenderError
 from quadrupedgpt.robot.base import RobotState
 from quadrupedgpt.skills.sim_runner import SimSkillRunner
 
@@ -47,6 +52,8 @@ class Ending(str, enum.Enum):
     TIMEOUT = "timeout"
     FELL = "fell"
     NO_REACHABLE_GOAL = "no_reachable_goal"
+    CAMERA_LOST = "camera_lost"
+    UNSTABLE = "unstable"
 
 
 @dataclass
@@ -75,14 +82,20 @@ class NavigationLoop:
                  map_size_cells: int = 400) -> None:
         self.runner, self.sim, self.camera, self.segmenter = runner, runner.sim, camera, segmenter
         self.heights, self.task, self.gaits, self.monitor, self.cfg = heights, task, gaits, monitor, config
-        state = self.sim.state()
+        self.senses = runner.senses
+        # the ground the controller walks on and the gaits are chosen by: the runner's senses (the
+        # elevation map by default); a runner without senses walks on the world's own heights
+        self.ground = self.senses.ground_height if self.senses is not None else heights
+        self._mount = camera_mount(self.sim, camera.camera_id)
+        state = runner.sensed()
         self.mapper = Mapper.at_start(self._pose(state), size_cells=map_size_cells)
         planning_map = EdgeMarginMap(self.mapper.map, config.edge_margin_m)
         self.nav = Navigator(planning_map, self.mapper.memory, config.navigator)
         self.nav.set_goal(task.goal)
         self.explorer = Navigator(planning_map, self.mapper.memory, config.navigator)
         self.explorer.set_goal(NavGoal("__nothing_to_find__"))
-        self.ctrl = MPCController(ground_height=heights if config.perceptive else None)
+        self.ctrl = MPCController(ground_height=self.ground, joint_damping=self.sim.joint_damping,
+                                  speed_limit=self.senses.speed_limit if self.senses is not None else None)
         self.terrain, self._candidate, self._seen_for = "flat", "flat", 0.0
         self.blender = GaitBlender(gaits.params_for("flat"), config.blend_s)
         self.switches: list[tuple[float, str]] = [(round(state.time_s, 2), "flat")]
@@ -104,7 +117,7 @@ class NavigationLoop:
         stopping at a fall)."""
         sim = self.sim
         for _ in range(round(max_s / sim.control_dt_s)):
-            if sim.state().foot_contact.all() or self.runner.drive(self._compute, sim.control_dt_s).fell:
+            if self.runner.sensed().foot_contact.all() or self.runner.drive(self._compute, sim.control_dt_s).fell:
                 return
 
     # -- per physics step ------------------------------------------------------------------------
@@ -112,6 +125,8 @@ class NavigationLoop:
         if self._k % self._substeps == 0:
             self._command_tick(state)
         self._k += 1
+        if self.senses is not None:
+            self.ctrl.latency_s = self.senses.latency_s
         vx, vy, wz = self.cmd
         return self.ctrl.compute(state, VelocityCommand(vx=vx, vy=vy, wz=wz), self.blender.current)
 
@@ -122,7 +137,8 @@ class NavigationLoop:
         lim = np.array([cfg.accel_mps2, cfg.accel_mps2, cfg.yaw_accel_rps2]) * dt
         self.cmd = self.cmd + np.clip(want - self.cmd, -lim, lim)
         category = self._category_ahead(pose)
-        terrain = benchmark_terrain(category, rise_ahead(self.heights, pose.x, pose.y, pose.yaw))
+        rise = rise_ahead(self.ground, pose.x, pose.y, pose.yaw) if self.ground is not None else 0.0
+        terrain = benchmark_terrain(category, rise)
         self._seen_for = self._seen_for + dt if terrain == self._candidate else 0.0
         self._candidate = terrain
         if terrain != self.terrain and self._seen_for >= cfg.switch_dwell_s:
@@ -160,9 +176,13 @@ class NavigationLoop:
         return dets
 
     def _perceive_and_plan(self, frame_index: int) -> NavStep | None:
-        state = self.sim.state()
+        state = self.runner.sensed()
         pose = self._pose(state)
         frame = self.camera.render(self.sim.data)
+        # the frame sits where the robot thinks its camera is: the estimated base pose times the mount
+        base = np.eye(4)
+        base[:3, :3], base[:3, 3] = state.base_rot, state.base_pos
+        frame = dataclasses.replace(frame, cam_to_world=base @ self._mount)
         self.mapper.update(frame, self._detections(frame), robot_pose=pose)
         if frame_index % self.cfg.plan_every:
             return None
@@ -181,7 +201,11 @@ class NavigationLoop:
         frames, recoveries, last = 0, 0, None
         ending, reason = Ending.TIMEOUT, f"goal not reached within {cfg.timeout_s:.0f} s"
         while sim.time_s < t_end:
-            step = self._perceive_and_plan(frames)
+            try:
+                step = self._perceive_and_plan(frames)
+            except (PerceptionError, RenderError) as exc:
+                ending, reason = Ending.CAMERA_LOST, f"no camera frame at t={sim.time_s:.2f} s: {exc}"
+                break
             frames += 1
             if step is not None:
                 last = step
@@ -193,6 +217,9 @@ class NavigationLoop:
                     break
                 self.waypoint = step.waypoint_xy
             log = self.runner.drive(self._compute, 1.0 / cfg.camera_hz)
+            if log.unstable:
+                ending, reason = Ending.UNSTABLE, log.unstable
+                break
             fell = log.fell or fall_reason(sim.state(), self.heights)
             if fell:
                 self.monitor.track.falls += 1
@@ -205,10 +232,10 @@ class NavigationLoop:
                     ending, reason = Ending.FELL, f"fell ({fell}); stand_up failed: {result.reason}"
                     break
                 self.cmd[:] = 0.0
-                self.ctrl.reset(sim.state(), self.blender.current)
+                self.ctrl.reset(self.runner.sensed(), self.blender.current)
         self.waypoint = None
         self.cmd[:] = 0.0
-        if ending is not Ending.FELL and cfg.settle_s > 0:
+        if ending not in (Ending.FELL, Ending.UNSTABLE) and cfg.settle_s > 0:
             self.runner.drive(self._compute, cfg.settle_s)
             self._feet_down(cfg.feet_down_s)
         return NavOutcome(ending, reason, sim.time_s, time.perf_counter() - t0_wall, frames, recoveries,

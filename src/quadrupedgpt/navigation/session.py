@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from quadrupedgpt.estimation.senses import Ground, RobotSenses, SensingConfig
 from quadrupedgpt.navigation.config import NavConfig
 from quadrupedgpt.navigation.errors import NavigationError
 from quadrupedgpt.navigation.gaits import GaitSource, PresetGaits
@@ -34,6 +35,12 @@ def world_sim(world: World, start: tuple[float, float, float] | None = None) -> 
     sim.reset(q=standing_pose(STAND_HEIGHT_M, STANCE_WIDTH_M), base_height_m=STAND_HEIGHT_M + 0.005,
               yaw_rad=yaw)
     return sim
+
+
+def world_senses(sim: SimGo2, world: World, sensing: SensingConfig = SensingConfig(), seed: int = 0) -> RobotSenses:
+    """The senses of the Go2 in ``world``: the world's own heights serve only ``ground="truth"``."""
+    truth = HeightMap.from_world(world) if sensing.ground is Ground.TRUTH else None
+    return RobotSenses(sim, sensing, truth_ground=truth, seed=seed)
 
 
 def goal_distance_m(world: World, task: NavTask, xy: np.ndarray) -> float:
@@ -96,5 +103,5 @@ def navigate(runner: SimSkillRunner, world: World, instruction: str, reasoner: R
         loop = NavigationLoop(runner, cam, segmenter, heights, task, gaits or PresetGaits(), monitor, config,
                               map_cells(world, runner.sim.state().base_pos[:2], config.map_margin_m))
         outcome = loop.run()
-    xy = runner.sim.state().base_pos[:2]
+    xy = runner.sim.state().base_pos[:2]            # the judge's: the simulator's truth
     return NavResult(outcome, task, goal_distance_m(world, task, xy), loop, monitor)

@@ -2,15 +2,14 @@
 
 Set ``MUJOCO_GL=egl`` (or ``osmesa``) before the first GL context is created for headless use.
 Depth is metric z-depth along the optical axis (MuJoCo linearises its depth buffer between the near and
-far planes). A :class:`DepthModel` mimics an Intel RealSense D435i: returns only in [min_m, max_m]
-(0.1-10 m by default, 0 elsewhere) and optional seeded noise with the stereo error model
-sigma_z(z) = z^2 * subpixel / (f_px * baseline), f_px the focal length in pixels of the sensor's native
-depth stream (385 px for the D435i at 640 x 480), whatever the rendered image size.
+far planes). A :class:`~quadrupedgpt.robot.camera_model.DepthModel` (re-exported here) mimics an
+Intel RealSense D435i: returns only in [min_m, max_m] (0.1-10 m by default, 0 elsewhere) and optional
+seeded noise with the stereo error model sigma_z(z) = z^2 * subpixel / (f_px * baseline), f_px the focal
+length in pixels of the sensor's native depth stream (385 px for the D435i at 640 x 480), whatever the
+rendered image size.
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -18,38 +17,10 @@ import numpy as np
 from quadrupedgpt.errors import ConfigError, PerceptionError
 from quadrupedgpt.perception.camera_pose import OPTICAL_TO_MUJOCO, check_pose
 from quadrupedgpt.perception.frame import CameraIntrinsics, RGBDFrame
+from quadrupedgpt.robot.camera_model import DepthModel
 from quadrupedgpt.world.build import FREE_CAMERA, LabelTable
 
-
-@dataclass(frozen=True)
-class DepthModel:
-    """D435i-like depth: valid range (m), optional noise (baseline m, subpixel disparity error px,
-    native focal length px), ``dropout`` the fraction of valid pixels that randomly return nothing."""
-
-    min_m: float = 0.1
-    max_m: float = 10.0
-    noise: bool = False
-    baseline_m: float = 0.050
-    subpixel: float = 0.08
-    focal_px: float = 385.0
-    dropout: float = 0.0
-
-    def __post_init__(self) -> None:
-        if not 0 < self.min_m < self.max_m:
-            raise ConfigError(f"depth range needs 0 < min_m < max_m, got {self.min_m}, {self.max_m}")
-        if not 0.0 <= self.dropout < 1.0:
-            raise ConfigError(f"dropout must lie in [0, 1), got {self.dropout}")
-
-    def apply(self, z: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        """Noisy, range-limited float32 depth (m) from the true depth ``z`` (m); 0 = no return."""
-        z = z.astype(np.float64)
-        if self.noise:
-            sigma = z ** 2 * self.subpixel / (self.focal_px * self.baseline_m)
-            z = z + rng.standard_normal(z.shape) * sigma
-        valid = (z >= self.min_m) & (z <= self.max_m)
-        if self.dropout > 0:
-            valid &= rng.random(z.shape) >= self.dropout
-        return np.where(valid, z, 0.0).astype(np.float32)
+__all__ = ["Camera", "DepthModel", "require_depth"]
 
 
 class Camera:
@@ -131,6 +102,20 @@ class Camera:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def camera_mount(sim, camera_id: int) -> np.ndarray:
+    """(4, 4) camera-to-base transform (optical convention) of a camera fixed on the base of ``sim``
+    (a :class:`~quadrupedgpt.robot.sim.SimGo2`): a fixed fact of the robot's build, read from its model."""
+    m = sim.model
+    if m.cam_bodyid[camera_id] != sim.base_id:
+        raise ConfigError(f"camera {m.camera(camera_id).name!r} is not fixed on the robot's base")
+    R = np.zeros(9)
+    mujoco.mju_quat2Mat(R, m.cam_quat[camera_id])
+    T = np.eye(4)
+    T[:3, :3] = R.reshape(3, 3) @ OPTICAL_TO_MUJOCO
+    T[:3, 3] = m.cam_pos[camera_id]
+    return T
 
 
 def require_depth(frame: RGBDFrame) -> np.ndarray:

@@ -9,8 +9,9 @@ from __future__ import annotations
 import numpy as np
 
 from quadrupedgpt.errors import ConfigError
+from quadrupedgpt.robot.camera_model import OPTICAL_TO_MUJOCO
 
-OPTICAL_TO_MUJOCO = np.diag([1.0, -1.0, -1.0])
+__all__ = ["OPTICAL_TO_MUJOCO", "check_pose", "look_at", "pose_from_yaw_pitch"]
 
 
 def pose_from_yaw_pitch(position: np.ndarray | tuple[float, float, float], yaw: float,

@@ -55,6 +55,17 @@ class ClipSegSegmenter:
         self._model: Any = None
         self._processor: Any = None
 
+    def check(self) -> None:
+        """Cheap set-up check before anything moves: the weights folder is complete and torch and
+        transformers are installed (PerceptionError saying how to fix it otherwise)."""
+        import importlib.util
+
+        resolve_weights_dir(self.weights_dir)
+        missing = [m for m in ("torch", "transformers") if importlib.util.find_spec(m) is None]
+        if missing:
+            raise PerceptionError(f"the clipseg segmenter needs {' and '.join(missing)}: "
+                                  "pip install 'quadrupedgpt[clipseg]' (and a torch build)")
+
     def load(self) -> None:
         """Load model and processor from the local folder (no network: ``local_files_only``)."""
         if self._model is not None:

@@ -1,4 +1,8 @@
-"""One RGB-D observation with its camera model and pose: the hand-off from sensing to mapping."""
+"""One RGB-D observation with its camera model and pose: the hand-off from sensing to mapping.
+
+:class:`CameraIntrinsics` lives in :mod:`quadrupedgpt.robot.camera_model` (the robot's depth camera
+needs it below perception) and is re-exported here.
+"""
 
 from __future__ import annotations
 
@@ -6,27 +10,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from quadrupedgpt.robot.camera_model import CameraIntrinsics
 
-@dataclass(frozen=True)
-class CameraIntrinsics:
-    """Pinhole intrinsics in pixels; image width x height."""
-
-    width: int
-    height: int
-    fx: float
-    fy: float
-    cx: float
-    cy: float
-
-    @classmethod
-    def from_fov(cls, width: int, height: int, fovy_deg: float) -> "CameraIntrinsics":
-        """Square pixels; vertical field of view ``fovy_deg`` (MuJoCo's convention)."""
-        fy = 0.5 * height / np.tan(np.deg2rad(fovy_deg) / 2)
-        return cls(width, height, fy, fy, (width - 1) / 2, (height - 1) / 2)
-
-    @property
-    def matrix(self) -> np.ndarray:
-        return np.array([[self.fx, 0, self.cx], [0, self.fy, self.cy], [0, 0, 1.0]])
+__all__ = ["CameraIntrinsics", "RGBDFrame"]
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,6 @@ segmentation gives each instance uid a fixed colour (black: background).
 from __future__ import annotations
 
 import argparse
-import os
 from pathlib import Path
 
 import numpy as np
@@ -46,7 +45,6 @@ def frame_panel(frame: RGBDFrame, max_depth_m: float = 8.0) -> np.ndarray:
 
 
 def main(argv: list[str] | None = None) -> int:
-    os.environ.setdefault("MUJOCO_GL", "egl")
     import imageio.v3 as iio
 
     from quadrupedgpt.perception.camera import Camera

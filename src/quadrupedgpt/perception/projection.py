@@ -18,6 +18,10 @@ import numpy as np
 from quadrupedgpt.errors import ConfigError, PerceptionError
 from quadrupedgpt.mapping.geometry import MapGeometry
 from quadrupedgpt.perception.frame import RGBDFrame
+from quadrupedgpt.robot.camera_model import backproject
+
+__all__ = ["Columns", "PointCloud", "ProjectionConfig", "Voxels", "backproject", "check_frame", "columns",
+           "frame_to_points", "voxelize"]
 
 
 @dataclass(frozen=True)
@@ -76,21 +80,6 @@ def check_frame(frame: RGBDFrame) -> None:
     R = T[:3, :3]
     if not np.allclose(R.T @ R, np.eye(3), atol=1e-4) or np.linalg.det(R) < 0:
         raise PerceptionError("cam_to_world rotation is not a proper rotation matrix")
-
-
-def backproject(depth: np.ndarray, fx: float, fy: float, cx: float, cy: float,
-                min_depth_m: float, max_depth_m: float) -> tuple[np.ndarray, np.ndarray]:
-    """Camera-frame points ``(N, 3)`` and flat pixel indices ``(N,)`` of the valid depth pixels."""
-    d = np.asarray(depth, dtype=np.float32)
-    with np.errstate(invalid="ignore"):
-        valid = (d > min_depth_m) & (d <= max_depth_m)  # NaN compares False
-    pixels = np.flatnonzero(valid)
-    z = d.ravel()[pixels]
-    W = d.shape[1]
-    v, u = np.divmod(pixels, W)
-    x = (u.astype(np.float32) - np.float32(cx)) * (z / np.float32(fx))
-    y = (v.astype(np.float32) - np.float32(cy)) * (z / np.float32(fy))
-    return np.stack([x, y, z], axis=1), pixels
 
 
 def frame_to_points(frame: RGBDFrame, config: ProjectionConfig = ProjectionConfig()) -> PointCloud:

@@ -6,7 +6,8 @@ given list of candidates, with no simulation.
 option nearest the middle of the level it locates. The LMM backend is asked ``config.samples`` times
 (prompt ``prompts/choose_values.txt``); each answer is read leniently (a number not in the list snaps
 to the nearest option, a missing or non-numeric one falls back to the middle option, each with a
-warning) and the samples are majority-voted per parameter (no majority: the median option).
+warning) and the samples are majority-voted per parameter (no majority: the median option); a sample
+with no valid answer is dropped, and with none at all the question fails (AnswerError).
 """
 
 from __future__ import annotations
@@ -15,13 +16,14 @@ import json
 import logging
 from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any
+from functools import cache
+from typing import Annotated, Any
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, create_model
 
 from quadrupedgpt.behavior import NUMERIC_PARAMS, PARAM_SPECS, BehaviorParams, Gait
 from quadrupedgpt.errors import ReasonerError
-from quadrupedgpt.reasoning import prompts
+from quadrupedgpt.reasoning import answers, prompts
 from quadrupedgpt.reasoning.base import ImageInput
 from quadrupedgpt.reasoning.lenient import _gait
 from quadrupedgpt.reasoning.parsing import finite_number
@@ -108,26 +110,36 @@ def _offline(reasoner: Any, terrain: str, options: Options, image: ImageInput | 
 
 
 def _lmm(reasoner: Any, terrain: str, options: Options, image: ImageInput | None) -> ValueChoice:
-    from quadrupedgpt.reasoning.lmm_reasoner import _IMAGE_NOTE, AnswerError
+    from quadrupedgpt.reasoning.lmm_reasoner import _IMAGE_NOTE
 
     opts = _check(options)
     lines = "\n".join(f"- {n} ({PARAM_SPECS[n].symbol}, {PARAM_SPECS[n].unit}; {PARAM_SPECS[n].description}): "
                       f"{json.dumps(v)}" for n, v in opts.items())
     prompt = prompts.render("choose_values", options=lines, terrain=prompts.user_text(terrain),
                             image_note=_IMAGE_NOTE if image is not None else "")
-    schema = {"type": "object", "required": [*NUMERIC_PARAMS, "gait", "reason"],
-              "properties": {**{n: {"type": "number", "enum": v} for n, v in opts.items()},
-                             "gait": {"type": "string", "enum": [g.value for g in Gait]},
-                             "reason": {"type": "string"}}}
-    samples = []
-    for i in range(reasoner.config.samples):
-        try:
-            samples.append(reasoner._ask("choose_values", prompt, schema, lambda d: parse_choice(d, opts),
-                                         image, reasoner.config.temperature, i)[0])
-        except AnswerError as exc:
-            log.warning("choose_values sample %d: %s; every parameter falls back", i, exc)
-            samples.append(parse_choice({}, opts))
-    return vote_choices(samples)
+    schema = answers.answer_schema(_choice_answer(tuple((n, tuple(v)) for n, v in opts.items())))
+    return vote_choices(reasoner._samples("choose_values", lambda i: reasoner._ask(
+        "choose_values", prompt, schema, lambda d: _informative(parse_choice(d, opts)), image,
+        reasoner.config.temperature, i)[0]))
+
+
+def _informative(choice: ValueChoice) -> ValueChoice:
+    """``choice``, or InvalidAnswer when every parameter fell back (the answer carried nothing)."""
+    from quadrupedgpt.reasoning.parsing import InvalidAnswer
+
+    if len(choice.fallback) == len(NUMERIC_PARAMS):
+        raise InvalidAnswer("no parameter had a usable value: " + "; ".join(
+            f"{k}: {v}" for k, v in choice.fallback.items()))
+    return choice
+
+
+@cache
+def _choice_answer(options: tuple[tuple[str, tuple[float, ...]], ...]) -> type:
+    """The answer model of choose_values: one of the listed options per parameter, a gait, a reason."""
+    fields: dict[str, Any] = {n: (Annotated[float, Field(allow_inf_nan=False, json_schema_extra={"enum": list(v)})],
+                                  ...) for n, v in options}
+    return create_model("ChoiceAnswer", __base__=answers.Answer, **fields, gait=(answers.GaitName, ...),
+                        reason=(answers.Reason, ""))
 
 
 CHOOSERS: dict[str, Callable[[Any, str, Options, ImageInput | None], ValueChoice]] = {

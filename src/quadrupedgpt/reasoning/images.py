@@ -53,3 +53,16 @@ def encode_image(image: ImageInput, max_side: int = 512, quality: int = 85) -> t
     pil.save(buf, format="JPEG", quality=quality)
     data = buf.getvalue()
     return "data:image/jpeg;base64," + base64.b64encode(data).decode("ascii"), hashlib.sha256(data).hexdigest()
+
+
+def check_image_file(path: str | Path, what: str = "the image") -> None:
+    """ConfigError unless ``path`` is a readable image file (checked before any search starts)."""
+    from quadrupedgpt.errors import ConfigError
+
+    try:
+        with Image.open(Path(path)) as img:
+            img.verify()
+    except FileNotFoundError:
+        raise ConfigError(f"{what} {str(path)!r} does not exist") from None
+    except (OSError, ValueError, Image.DecompressionBombError) as exc:
+        raise ConfigError(f"{what} {str(path)!r} is not a readable image: {str(exc)[:120]}") from None

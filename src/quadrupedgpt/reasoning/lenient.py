@@ -5,6 +5,10 @@ unknown level name, or a contradictory answer (a level and a numeric range that 
 spans several levels) falls back to ``medium`` for that parameter and is listed in ``fallback``;
 :meth:`RangeLocation.ranges` then gives its medium or its full range. Numbers outside the table are
 clipped to it, non-numbers fall back to the middle of the medium level. Each case adds a warning.
+Numbers are JSON numbers only (:func:`~.parsing.finite_number`): ``"0.25"`` and ``true`` are not.
+
+An answer in which every parameter fell back carries no information: the LMM backend counts it as a
+failed attempt (asked again, then a clear error), never as a decision over the full ranges.
 """
 
 from __future__ import annotations
@@ -49,8 +53,11 @@ def _gait(data: Mapping[str, Any], warnings: list[str]) -> Gait:
     if raw is None:
         warnings.append("gait missing: trot")
         return Gait.TROT
+    if not isinstance(raw, str):
+        warnings.append(f"gait must be a name, got {type(raw).__name__}: trot")
+        return Gait.TROT
     try:
-        return Gait.parse(raw if isinstance(raw, str) else str(raw))
+        return Gait.parse(raw)
     except ConfigError:
         warnings.append(f"unknown gait {str(raw)[:30]!r}: trot")
         return Gait.TROT
@@ -74,7 +81,9 @@ def _one_level(name: str, value: Any) -> Level:
     if isinstance(value, str):
         return Level.parse(value)
     if isinstance(value, Mapping):
-        level = Level.parse(str(value["level"])) if "level" in value else None
+        if "level" in value and not isinstance(value["level"], str):
+            raise ConfigError(f"level must be a name, got {type(value['level']).__name__}")
+        level = Level.parse(value["level"]) if "level" in value else None
         rng = value.get("range")
         if rng is None:
             if level is None:

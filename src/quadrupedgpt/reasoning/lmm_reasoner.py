@@ -1,20 +1,31 @@
 """The LMM backend: the paper's questions asked of an OpenAI-compatible chat endpoint.
 
-Each question renders its prompt (``prompts/*.txt``), sends it with the answer's JSON schema and an
-optional image, and validates the answer. An invalid answer is sent back with the validation error
-and asked again (``max_attempts`` in all); then :class:`AnswerError` says what was wrong. The two
-behaviour questions never fail on content: bad parameters fall back one by one (see
-:mod:`~quadrupedgpt.reasoning.lenient`), and they are sampled ``samples`` times and aggregated
-(majority vote for ranges, mean for numbers).
+Each question renders its prompt (``prompts/*.txt``), sends it with the answer's JSON schema, a
+``max_tokens`` bound (:data:`MAX_TOKENS`) and an optional image, and validates the answer. An invalid
+answer is sent back with the validation error and asked again (``max_attempts`` in all); then
+:class:`AnswerError` says what was wrong. One wall-clock budget (``ReasonerConfig.budget_s``) covers
+every attempt of a question and every HTTP retry inside them.
+
+The two behaviour questions read bad parameters one by one (see :mod:`~quadrupedgpt.reasoning.lenient`)
+and ask again while any falls back, keeping the answer with the fewest fallbacks; an answer in which
+every parameter fell back carries nothing and is never kept. They are sampled ``samples`` times and
+aggregated (majority vote for ranges, mean for numbers); a sample with no valid answer is dropped,
+and when no sample has one the question fails (AnswerError).
+
+Every attempt (raw answer, error, seconds) is kept in :attr:`LMMReasoner.attempts` until
+:meth:`LMMReasoner.drain_attempts` hands them to the trace. Cached answers are keyed by the endpoint,
+the model, the structured-output mode and the whole prompt.
 """
 
 from __future__ import annotations
 
 import json
 import logging
+import time
 from collections.abc import Callable, Sequence
 from typing import Any, TypeVar
 
+from quadrupedgpt.behavior import NUMERIC_PARAMS
 from quadrupedgpt.errors import ReasonerError
 from quadrupedgpt.reasoning import prompts, schemas
 from quadrupedgpt.reasoning.aggregation import average_params, majority_vote
@@ -49,6 +60,11 @@ log = logging.getLogger(__name__)
 T = TypeVar("T")
 L = TypeVar("L", RangeLocation, ParamPrediction)
 _IMAGE_NOTE = "An image from the robot's front camera is attached."
+#: answer length bound per question (tokens); ReasonerConfig.max_tokens overrides them all
+MAX_TOKENS = {"locate_ranges": 300, "predict_params": 300, "predict_params_prior": 300, "list_categories": 400,
+              "assign_costs": 800, "parse_goal": 250, "match_sim_terrain": 200, "decompose": 800,
+              "choose_values": 300}
+MAX_RAW_CHARS = 2000        # raw answer kept per attempt in the trace
 
 
 class AnswerError(ReasonerError):
@@ -68,6 +84,26 @@ class LMMReasoner:
         self.config = config or ReasonerConfig(backend="openai")
         self.client = client or OpenAIChatClient(self.config)
         self.cache = ResponseCache(self.config.cache_dir) if self.config.cache_dir else None
+        self.attempts: list[dict[str, Any]] = []
+        self._deadline: float | None = None
+
+    def drain_attempts(self) -> list[dict[str, Any]]:
+        """The attempts recorded since the last call (question, raw answer, error, seconds), cleared."""
+        out, self.attempts = self.attempts, []
+        return out
+
+    def preflight(self) -> str:
+        """A cheap check that the endpoint answers (models list or a one-token completion)."""
+        check = getattr(self.client, "preflight", None)
+        return check() if check is not None else "no preflight for this client"
+
+    def _question_deadline(self) -> tuple[float, bool]:
+        """The current question's deadline, and whether this call opened it (questions may nest:
+        locate_ranges asks ``samples`` answers under one budget)."""
+        if self._deadline is not None:
+            return self._deadline, False
+        self._deadline = time.monotonic() + self.config.budget_s
+        return self._deadline, True
 
     # -- transport ------------------------------------------------------------------------------
     def _messages(self, prompt: str, image: ImageInput | None) -> tuple[list[dict[str, Any]], str | None]:
@@ -79,18 +115,22 @@ class LMMReasoner:
         return [system, {"role": "user", "content": content}], digest
 
     def _complete(self, messages: list[dict[str, Any]], digest: str | None, schema: dict[str, Any],
-                  name: str, temperature: float, sample: int) -> str:
+                  name: str, temperature: float, sample: int, deadline: float) -> str:
         key = None
+        max_tokens = self.config.max_tokens or MAX_TOKENS.get(name, 500)
         if self.cache is not None:
             hashed = json.loads(json.dumps(messages))
             if digest is not None:
                 hashed[1]["content"][1]["image_url"]["url"] = f"sha256:{digest}"
-            key = cache_key(self.config.model, {"messages": hashed, "schema": schema,
-                                                "temperature": temperature}, sample)
+            endpoint = getattr(self.client, "endpoint", type(self.client).__name__)
+            key = cache_key(self.config.model, {"endpoint": endpoint, "mode": getattr(self.client, "mode", None),
+                                                "messages": hashed, "schema": schema, "temperature": temperature,
+                                                "max_tokens": max_tokens}, sample)
             hit = self.cache.get(key)
             if hit is not None:
                 return hit
-        content = self.client.complete(messages, schema, name, temperature, seed=sample)
+        content = self.client.complete(messages, schema, name, temperature, seed=sample, max_tokens=max_tokens,
+                                       deadline=deadline)
         if key is not None:
             self.cache.put(key, content)
         return content
@@ -100,58 +140,101 @@ class LMMReasoner:
         """A validated answer and the errors of the attempts before it; AnswerError when none."""
         messages, digest = self._messages(prompt, image)
         errors: list[str] = []
-        for attempt in range(self.config.max_attempts):
-            content: str | None = None
-            try:
-                content = self._complete(messages, digest, schema, name, temperature, sample)
-                return parse(extract_json(content)), errors
-            except InvalidAnswer as exc:
-                errors.append(str(exc))
-                log.info("%s: attempt %d invalid: %s", name, attempt + 1, exc)
-                if content is not None and attempt + 1 < self.config.max_attempts:
-                    messages = messages + [
-                        {"role": "assistant", "content": content[:4000]},
-                        {"role": "user", "content": f"That answer was invalid: {exc}. Reply again with "
-                                                    "only the corrected JSON object."}]
-        raise AnswerError(f"{name}: no valid answer in {self.config.max_attempts} attempts; "
-                          f"last error: {errors[-1]}", errors)
+        deadline, opened = self._question_deadline()
+        try:
+            for attempt in range(self.config.max_attempts):
+                content: str | None = None
+                t0 = time.monotonic()
+                record: dict[str, Any] = {"question": name, "sample": sample, "attempt": attempt + 1}
+                self.attempts.append(record)
+                try:
+                    content = self._complete(messages, digest, schema, name, temperature, sample, deadline)
+                    record["raw"] = content[:MAX_RAW_CHARS]
+                    value = parse(extract_json(content))
+                    record["ok"] = True
+                    return value, errors
+                except InvalidAnswer as exc:
+                    content = content if content is not None else exc.answer
+                    if content is not None:
+                        record.setdefault("raw", content[:MAX_RAW_CHARS])
+                    errors.append(str(exc))
+                    record["error"] = str(exc)[:300]
+                    log.info("%s: attempt %d invalid: %s", name, attempt + 1, exc)
+                    if content is not None and attempt + 1 < self.config.max_attempts:
+                        messages = messages + [
+                            {"role": "assistant", "content": content[:4000]},
+                            {"role": "user", "content": f"That answer was invalid: {exc}. Reply again with "
+                                                        "only the corrected JSON object."}]
+                except ReasonerError as exc:
+                    record["error"] = f"{type(exc).__name__}: {str(exc)[:300]}"
+                    raise
+                finally:
+                    record["seconds"] = round(time.monotonic() - t0, 3)
+            raise AnswerError(f"{name}: no valid answer in {self.config.max_attempts} attempts; "
+                              f"last error: {errors[-1]}", errors)
+        finally:
+            if opened:
+                self._deadline = None
 
     def _lenient(self, name: str, prompt: str, schema: dict[str, Any], parse: Callable[[Any], L],
                  image: ImageInput | None, sample: int) -> L:
-        """Ask again while parameters fall back; keep the answer with the fewest fallbacks."""
+        """Ask again while parameters fall back; keep the answer with the fewest fallbacks. An answer in
+        which every parameter fell back is no answer: AnswerError when no attempt gave more."""
         seen: list[L] = []
 
         def strict(data: dict[str, Any]) -> L:
             value = parse(data)
-            seen.append(value)
+            if len(value.fallback) < len(NUMERIC_PARAMS):
+                seen.append(value)
             if value.fallback:
-                raise InvalidAnswer("; ".join(f"{k}: {v}" for k, v in value.fallback.items()))
+                raise InvalidAnswer("; ".join(f"{k}: {v}" for k, v in value.fallback.items())[:600])
             return value
 
         try:
             return self._ask(name, prompt, schema, strict, image, self.config.temperature, sample)[0]
-        except AnswerError as exc:
+        except AnswerError:
             if seen:
                 return min(seen, key=lambda v: len(v.fallback))
-            log.warning("%s sample %d: %s; every parameter falls back", name, sample, exc)
-            return parse({})
+            raise
+
+    def _samples(self, name: str, ask: Callable[[int], L]) -> list[L]:
+        """``config.samples`` answers under one budget; samples without an answer are dropped (logged);
+        AnswerError when none has one."""
+        _, opened = self._question_deadline()
+        try:
+            got: list[L] = []
+            last: AnswerError | None = None
+            for i in range(self.config.samples):
+                try:
+                    got.append(ask(i))
+                except AnswerError as exc:
+                    log.warning("%s sample %d has no valid answer: %s", name, i, exc)
+                    last = exc
+            if not got:
+                assert last is not None
+                raise AnswerError(f"{name}: no sample gave a usable answer ({self.config.samples} samples x "
+                                  f"{self.config.max_attempts} attempts); last: {last}", last.attempts)
+            return got
+        finally:
+            if opened:
+                self._deadline = None
 
     # -- questions ------------------------------------------------------------------------------
     def locate_ranges(self, terrain: str, image: ImageInput | None = None) -> RangeLocation:
         prompt = prompts.render("locate_ranges", param_table=prompts.param_table(),
                                 terrain=prompts.user_text(terrain), image_note=_IMAGE_NOTE if image is not None else "")
-        samples = [self._lenient("locate_ranges", prompt, schemas.ranges_schema(), parse_range_location,
-                                 image, i) for i in range(self.config.samples)]
-        return majority_vote(samples)
+        schema = schemas.ranges_schema()
+        return majority_vote(self._samples("locate_ranges", lambda i: self._lenient(
+            "locate_ranges", prompt, schema, parse_range_location, image, i)))
 
     def predict_params(self, terrain: str, image: ImageInput | None = None,
                        prior: bool = False) -> ParamPrediction:
         name = "predict_params_prior" if prior else "predict_params"
         prompt = prompts.render(name, param_table=prompts.param_table(), param_ranges=prompts.param_ranges(),
                                 terrain=prompts.user_text(terrain), image_note=_IMAGE_NOTE if image is not None else "")
-        samples = [self._lenient(name, prompt, schemas.params_schema(), lambda d: parse_params(d, prior),
-                                 image, i) for i in range(self.config.samples)]
-        return average_params(samples)
+        schema = schemas.params_schema()
+        return average_params(self._samples(name, lambda i: self._lenient(
+            name, prompt, schema, lambda d: parse_params(d, prior), image, i)))
 
     def list_categories(self, image: ImageInput | None = None,
                         labels: Sequence[str] | None = None) -> CategoryList:

@@ -10,6 +10,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from quadrupedgpt.behavior import NUMERIC_PARAMS, PARAM_SPECS, BehaviorParams, Gait, Level
+from quadrupedgpt.reasoning.answers import Name
 from quadrupedgpt.skills.registry import SkillCall
 from quadrupedgpt.terrain.registry import TERRAIN_NAMES
 
@@ -111,12 +112,16 @@ class CostAssignment(BaseModel):
 
 
 class Goal(BaseModel):
-    """A navigation target: a category plus attributes (colour, ordinal such as "the second")."""
+    """A navigation target: a category plus attributes (colour, ordinal such as "the second").
 
-    category: str = Field(min_length=1, max_length=60)
-    color: str | None = Field(default=None, max_length=30)
+    Strict types; category, colour and attributes are plain names (:func:`~.answers.clean_name`)."""
+
+    model_config = ConfigDict(strict=True)
+
+    category: Name
+    color: Name | None = None
     ordinal: int | None = Field(default=None, ge=-1, le=20)  # 1 = first, 2 = second, -1 = last
-    attributes: list[str] = Field(default_factory=list, max_length=10)
+    attributes: list[Name] = Field(default_factory=list, max_length=10)
     phrase: str = Field(default="", max_length=120)
 
     @field_validator("ordinal")
@@ -128,11 +133,13 @@ class Goal(BaseModel):
 
 
 class NavigationTarget(BaseModel):
-    """What ``parse_goal`` returns: the goal and the categories to go through or avoid."""
+    """What ``parse_goal`` returns: the goal and the categories (plain names) to go through or avoid."""
+
+    model_config = ConfigDict(strict=True)
 
     goal: Goal | None = None
-    through: list[str] = Field(default_factory=list, max_length=20)
-    avoid: list[str] = Field(default_factory=list, max_length=20)
+    through: list[Name] = Field(default_factory=list, max_length=20)
+    avoid: list[Name] = Field(default_factory=list, max_length=20)
     cautious: bool = False
 
 
@@ -161,4 +168,6 @@ class Plan(BaseModel):
         out: dict[str, Any] = {"skills": [s.to_dict() for s in self.skills]}
         if self.refusal:
             out["refusal"] = self.refusal
+        if self.warnings:
+            out["warnings"] = list(self.warnings)
         return out

@@ -2,7 +2,7 @@
 
 For each navigate_to it also prints the parsed goal and the categories to go through or avoid.
 ``--json`` prints one object: ``{"skills": [{"name": ..., "args": {...}}, ...]}`` (plus
-``"refusal"`` when the reasoner refused).
+``"refusal"`` when the reasoner refused and ``"warnings"``, e.g. words no skill matches).
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ import argparse
 import json
 from typing import Any
 
+from quadrupedgpt.outputs import check_text
 from quadrupedgpt.reasoning.cli_args import add_reasoner_arguments, reasoner_from_args
 from quadrupedgpt.reasoning.models import Plan
 from quadrupedgpt.reasoning.planner import plan_instruction
@@ -49,6 +50,7 @@ def format_plan(plan: Plan) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_text(args.instruction, "the instruction")
     plan = plan_instruction(reasoner_from_args(args), args.instruction)
     print(json.dumps(plan.to_json_dict()) if args.json else format_plan(plan))
     return 0 if plan.skills else 1

@@ -67,3 +67,23 @@ def standing_pose(body_height_m: float, stance_width_m: float = 2 * (0.0465 + TH
                               -body_height_m - drop[i] + FOOT_RADIUS_M])
         q[3 * i:3 * i + 3] = leg_ik(i, foot_body - HIP_OFFSETS[i])
     return q
+
+
+def leg_points(q: np.ndarray) -> np.ndarray:
+    """(4, 3, 3) base-frame positions of each leg's thigh joint, knee and foot centre from the joint
+    angles ``q`` (12,) (FL, FR, RL, RR x hip, thigh, calf): with ``Rx``, ``Ry`` rotations about the
+    base's x and y axes, ``thigh = hip + Rx(q_hip) (0, l0, 0)``,
+    ``knee = thigh + Rx(q_hip) Ry(q_thigh) (0, 0, -L_thigh)``,
+    ``foot = knee + Rx(q_hip) Ry(q_thigh + q_calf) (0, 0, -L_calf)`` (the foot's 2 mm x offset ignored)."""
+    q = np.asarray(q, dtype=float).reshape(4, 3)
+    h, t, k = q[:, 0], q[:, 1], q[:, 2]
+    zero = np.zeros(4)
+    # in the hip's frame before the abduction rotation
+    thigh = np.stack([zero, LEG_SIDE * THIGH_OFFSET_M, zero], axis=1)
+    knee = thigh + THIGH_LENGTH_M * np.stack([-np.sin(t), zero, -np.cos(t)], axis=1)
+    foot = knee + CALF_LENGTH_M * np.stack([-np.sin(t + k), zero, -np.cos(t + k)], axis=1)
+    pts = np.stack([thigh, knee, foot], axis=1)                       # (4, 3, 3)
+    ch, sh = np.cos(h)[:, None], np.sin(h)[:, None]
+    y, z = pts[..., 1], pts[..., 2]
+    out = np.stack([pts[..., 0], ch * y - sh * z, sh * y + ch * z], axis=-1)
+    return out + HIP_OFFSETS[:, None, :]

@@ -3,7 +3,7 @@
 ``pyrealsense2`` (the ``[go2]`` extra; on Linux it also needs ``libusb-1.0``) is imported only when a
 camera is opened. Depth is aligned to the colour stream (``rs.align(rs.stream.color)``), so both
 images share the colour camera's intrinsics, which :func:`intrinsics_from_rs` turns into a
-:class:`~quadrupedgpt.perception.frame.CameraIntrinsics`. RealSense pixel coordinates put (0, 0) at the
+:class:`~quadrupedgpt.robot.camera_model.CameraIntrinsics`. RealSense pixel coordinates put (0, 0) at the
 centre of the top-left pixel and its optical frame is x right, y down, z forward — the same conventions
 as :mod:`quadrupedgpt.perception.projection`, so no conversion is needed. The D435i's colour stream
 reports (near-)zero distortion; a model with large coefficients gets a warning (the project's pinhole
@@ -20,7 +20,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from quadrupedgpt.errors import PerceptionError
-from quadrupedgpt.perception.frame import CameraIntrinsics, RGBDFrame
+from quadrupedgpt.perception.frame import RGBDFrame
+from quadrupedgpt.robot.camera_model import CameraIntrinsics
 
 if TYPE_CHECKING:
     from typing_extensions import Self

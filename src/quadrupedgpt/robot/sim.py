@@ -7,6 +7,7 @@ Joint order is FL, FR, RL, RR x (hip, thigh, calf) in every array it hands out.
 
 from __future__ import annotations
 
+import collections
 import os
 from importlib import resources
 from pathlib import Path
@@ -16,9 +17,17 @@ import mujoco
 import numpy as np
 
 from quadrupedgpt.errors import ConfigError, RobotError
-from quadrupedgpt.robot.base import JOINT_NAMES, LEGS, RobotState
+from quadrupedgpt.robot.base import RobotState
+from quadrupedgpt.robot.command import MotorCommand
+from quadrupedgpt.robot.depth_camera import DepthCameraConfig, add_depth_camera
+from quadrupedgpt.robot.dynamics import Dynamics, apply_to_spec
+from quadrupedgpt.robot.kinematics import FootKinematics
+from quadrupedgpt.robot.sensors import add_imu_sensors
+from quadrupedgpt.robot.variants import VARIANTS, parse_model
 
 FOOT_RADIUS_M = 0.022
+CONTROL_DT_S = 0.005       # the controller's period (200 Hz): one SimGo2.step
+PHYSICS_DT_S = 0.0025      # MuJoCo's timestep: two physics steps per control step
 HOME_Q = np.tile([0.0, 0.9, -1.8], 4)
 
 
@@ -27,8 +36,19 @@ def own_model_path() -> Path:
 
 
 def go2_spec(source: str = "own") -> mujoco.MjSpec:
-    """The Go2 as an ``MjSpec``. ``source``: "own" (the project's model) or "menagerie" (the official
-    model from ``$MENAGERIE_ROOT/unitree_go2/go2.xml``; nothing is downloaded)."""
+    """The Go2 as an ``MjSpec``, with its IMU's gyro and accelerometer (:func:`add_imu_sensors`).
+    ``source``: "own" (the project's model) or "menagerie" (the official model from
+    ``$MENAGERIE_ROOT/unitree_go2/go2.xml``; nothing is downloaded), optionally with model variants
+    after a colon (:mod:`.variants`: ``"own:official-foot-solimp"``)."""
+    name, variants = parse_model(source)
+    spec = _load_spec(name)
+    for v in variants:
+        VARIANTS[v](spec)
+    add_imu_sensors(spec)
+    return spec
+
+
+def _load_spec(source: str) -> mujoco.MjSpec:
     if source == "own":
         return mujoco.MjSpec.from_file(str(own_model_path()))
     if source == "menagerie":
@@ -40,7 +60,7 @@ def go2_spec(source: str = "own") -> mujoco.MjSpec:
         if not path.is_file():
             raise ConfigError(f"MENAGERIE_ROOT has no unitree_go2/go2.xml (looked for {path})")
         spec = mujoco.MjSpec.from_file(str(path))
-        spec.option.timestep = 0.005
+        spec.option.timestep = PHYSICS_DT_S
         return spec
     raise ConfigError(f"unknown model source {source!r}; allowed: own, menagerie")
 
@@ -52,9 +72,17 @@ def _add_plane(spec: mujoco.MjSpec) -> None:
 
 
 def build_model(terrain: Any = None, source: str = "own",
-                add_scene: Callable[[mujoco.MjSpec], None] | None = None) -> mujoco.MjModel:
-    """Compile the Go2 on a terrain (an object with ``add_to_spec(spec)``), or on a plane."""
+                add_scene: Callable[[mujoco.MjSpec], None] | None = None,
+                dynamics: Dynamics | None = None,
+                depth_camera: DepthCameraConfig | None = DepthCameraConfig()) -> mujoco.MjModel:
+    """Compile the Go2 on a terrain (an object with ``add_to_spec(spec)``), or on a plane, with its
+    mapping depth camera (``robot.depth_camera``; None: without); with ``dynamics``, the varied foot
+    friction, payload and motor strength (:mod:`.dynamics`)."""
     spec = go2_spec(source)
+    if dynamics is not None:
+        apply_to_spec(spec, dynamics)
+    if depth_camera is not None:
+        add_depth_camera(spec, depth_camera)
     if add_scene is not None:
         add_scene(spec)
     elif terrain is not None:
@@ -65,33 +93,44 @@ def build_model(terrain: Any = None, source: str = "own",
 
 
 class SimGo2:
-    """MuJoCo Go2 with torque control. ``control_dt_s`` is the physics timestep (0.005 s)."""
+    """MuJoCo Go2 with torque control. ``control_dt_s`` (5 ms) is the controller's period: one
+    :meth:`step` runs ``control_dt_s / timestep`` physics steps, the motor drivers closing the command's
+    PD loop at each.
+    ``latency_steps``: a command reaches the motor drivers that many physics steps after
+    :meth:`apply_command` (the first command fills the queue); the drivers close its PD loop at every
+    physics step."""
 
-    def __init__(self, model: mujoco.MjModel, start_pos: tuple[float, float, float] = (0.0, 0.0, 0.0)):
+    def __init__(self, model: mujoco.MjModel, start_pos: tuple[float, float, float] = (0.0, 0.0, 0.0),
+                 latency_steps: int = 0):
+        if isinstance(latency_steps, bool) or not isinstance(latency_steps, int) or not 0 <= latency_steps <= 100:
+            raise ConfigError(f"latency_steps must be an integer in [0, 100], got {latency_steps!r}")
+        self.latency_steps = latency_steps
+        self._queue: collections.deque[MotorCommand] = collections.deque(maxlen=latency_steps + 1)
+        self._command = MotorCommand.torques(np.zeros(12))
         self.model = model
         self.data = mujoco.MjData(model)
-        self.control_dt_s = float(model.opt.timestep)
+        self.control_dt_s = CONTROL_DT_S
+        self.substeps = int(round(CONTROL_DT_S / model.opt.timestep))
+        if self.substeps < 1 or abs(self.substeps * model.opt.timestep - CONTROL_DT_S) > 1e-9:
+            raise RobotError(f"the model's timestep {model.opt.timestep} s must divide the control period "
+                             f"{CONTROL_DT_S} s")
         m = model
-        jids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{n}_joint") for n in JOINT_NAMES]
-        if min(jids) < 0:
-            raise RobotError("model lacks Go2 joints named like FL_hip_joint")
-        self._qadr = np.array([m.jnt_qposadr[j] for j in jids])
-        self._dadr = np.array([m.jnt_dofadr[j] for j in jids])
+        self._feet = FootKinematics(m)
+        jids = self._feet.joint_ids
+        self._qadr, self._dadr = self._feet.qadr, self._feet.dadr
         # actuator for each joint in our order (the menagerie model orders its motors FR, FL, RR, RL)
         act_of_joint = {int(m.actuator_trnid[a, 0]): a for a in range(m.nu)}
         self._act = np.array([act_of_joint[j] for j in jids])
         self.torque_limits = m.actuator_ctrlrange[self._act, 1].copy()
         self.joint_ranges = m.jnt_range[jids].copy()
+        self.joint_damping = m.dof_damping[self._dadr].copy()     # N m s/rad, a parameter of the model
         self.base_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "base")
-        self.foot_geoms = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, leg) for leg in LEGS])
-        self.foot_bodies = m.geom_bodyid[self.foot_geoms]
-        self._foot_offset = m.geom_pos[self.foot_geoms].copy()   # in the calf frame
+        self.foot_geoms, self.foot_bodies = self._feet.foot_geoms, self._feet.foot_bodies
         self._foot_slot = {int(g): i for i, g in enumerate(self.foot_geoms)}
         robot_bodies = set(range(self.base_id, m.nbody))
         self._robot_geom = np.isin(m.geom_bodyid, list(robot_bodies))
         self._base_geoms = set(np.where(m.geom_bodyid == self.base_id)[0].tolist())
         self.total_mass = float(m.body_subtreemass[self.base_id])
-        self._jac = np.zeros((3, m.nv))
         self._force6 = np.zeros(6)
         self.start_pos = np.asarray(start_pos, dtype=float)
         self.reset()
@@ -102,6 +141,8 @@ class SimGo2:
         """Stand the robot at ``start_pos`` with joint angles ``q`` (default the home pose), its feet on
         the ground at z = start_pos[2]."""
         mujoco.mj_resetData(self.model, self.data)
+        self._queue.clear()
+        self._command = MotorCommand.torques(np.zeros(12))
         q = HOME_Q if q is None else np.asarray(q, dtype=float)
         self.data.qpos[self._qadr] = q
         self.data.qpos[3:7] = [np.cos(yaw_rad / 2), 0, 0, np.sin(yaw_rad / 2)]
@@ -113,35 +154,44 @@ class SimGo2:
         mujoco.mj_forward(self.model, self.data)
 
     def _foot_world(self, i: int) -> np.ndarray:
-        b = self.foot_bodies[i]
-        return self.data.xpos[b] + self.data.xmat[b].reshape(3, 3) @ self._foot_offset[i]
+        return self._feet.foot_world(self.data, i)
 
     # -- Robot protocol --------------------------------------------------------------------------
     def apply_torques(self, tau: np.ndarray) -> None:
         tau = np.asarray(tau, dtype=float)
         if tau.shape != (12,) or not np.all(np.isfinite(tau)):
             raise RobotError(f"torques must be 12 finite numbers (FL, FR, RL, RR x hip, thigh, calf), got {tau!r}")
-        self.data.ctrl[self._act] = np.clip(tau, -self.torque_limits, self.torque_limits)
+        self.apply_command(MotorCommand.torques(tau))
+
+    def apply_command(self, command: MotorCommand) -> None:
+        """Send a motor command; it reaches the drivers ``latency_steps`` physics steps later, and they
+        close its PD loop on the joints at every physics step (clipped to ``torque_limits``)."""
+        if self.latency_steps:
+            if not self._queue:
+                self._queue.extend([command] * self.latency_steps)
+            self._queue.append(command)
+            command = self._queue[0]
+        self._command = command
+        self._drive()
+
+    def _drive(self) -> None:
+        d = self.data
+        tau = self._command.torque(d.qpos[self._qadr], d.qvel[self._dadr])
+        d.ctrl[self._act] = np.clip(tau, -self.torque_limits, self.torque_limits)
 
     def step(self) -> None:
-        mujoco.mj_step(self.model, self.data)
+        for _ in range(self.substeps):
+            self._drive()
+            mujoco.mj_step(self.model, self.data)
 
     @property
     def time_s(self) -> float:
         return float(self.data.time)
 
     def state(self) -> RobotState:
-        m, d = self.model, self.data
+        d = self.data
         rot = d.xmat[self.base_id].reshape(3, 3).copy()
-        foot_pos = np.empty((4, 3))
-        foot_vel = np.empty((4, 3))
-        jac = np.empty((4, 3, 3))
-        for i in range(4):
-            p = self._foot_world(i)
-            foot_pos[i] = p
-            mujoco.mj_jac(m, d, self._jac, None, p, self.foot_bodies[i])
-            foot_vel[i] = self._jac @ d.qvel
-            jac[i] = self._jac[:, self._dadr[3 * i:3 * i + 3]]
+        foot_pos, foot_vel, jac = self._feet.feet(d)
         return RobotState(
             time_s=float(d.time),
             base_pos=d.qpos[0:3].copy(),

@@ -9,7 +9,8 @@ order) with segment durations ``T_k``. Inside a segment, with ``s = t / T`` in [
 the minimum-jerk profile: zero velocity and acceleration at every keyframe, so a motion that starts
 from the measured joint angles never jumps. :class:`PostureController` tracks the trajectory with
 joint PD plus the model's gravity/Coriolis torques, ``τ = K_p (q* − q) + K_d (q̇* − q̇) + τ_bias``,
-clipped to the motor limits. It implements the locomotion
+clipped to the motor limits, handed to the motor drivers as a :class:`MotorCommand` (they close the PD
+loop). It implements the locomotion
 :class:`~quadrupedgpt.locomotion.controller.Controller` protocol (the velocity command is ignored).
 """
 
@@ -23,6 +24,7 @@ from quadrupedgpt.behavior import BehaviorParams
 from quadrupedgpt.errors import SkillError
 from quadrupedgpt.locomotion.controller import VelocityCommand
 from quadrupedgpt.robot.base import RobotState
+from quadrupedgpt.robot.command import MotorCommand
 
 
 def min_jerk(s: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
@@ -118,13 +120,16 @@ class PostureController:
         self.peak_demand = np.zeros(12)
 
     def compute(self, state: RobotState, command: VelocityCommand | None = None,
-                params: BehaviorParams | None = None) -> np.ndarray:
+                params: BehaviorParams | None = None) -> MotorCommand:
+        """The motor command: set-points q*, q̇*, the gains, the gravity/Coriolis feed-forward (the
+        drivers close the PD loop); ``last_tau`` is the torque it asks for now, clipped."""
         q_des, dq_des = self.target(state.time_s)
         kp, kd = self.gains.arrays()
-        tau = kp * (q_des - state.q) + kd * (dq_des - state.dq) + state.joint_bias
+        out = MotorCommand(q=q_des, dq=dq_des, kp=kp, kd=kd, tau=state.joint_bias)
+        tau = out.torque(state.q, state.dq)
         self.peak_demand = np.maximum(self.peak_demand, np.abs(tau))
         self.last_tau = np.clip(tau, -self.torque_limits, self.torque_limits)
-        return self.last_tau
+        return out
 
     def desired_contact(self) -> np.ndarray:
         return np.ones(4)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import difflib
 import enum
+import unicodedata
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -41,7 +42,8 @@ MAX_TEXT_CHARS = 300
 
 @dataclass(frozen=True)
 class ArgSpec:
-    """One skill argument. ``kind`` is one of ``string``, ``string_list``, ``boolean``, ``goal``."""
+    """One skill argument. ``kind`` is one of ``string`` (control characters removed), ``string_list``
+    (plain category names, :func:`~quadrupedgpt.reasoning.answers.clean_name`), ``boolean``, ``goal``."""
 
     name: str
     kind: str
@@ -88,7 +90,7 @@ _NAV_ARGS = (
     ArgSpec("instruction", "string", "the navigation part of the user's words, e.g. "
             "'walk through the grass and find the blue clothes'", required=True),
     ArgSpec("goal", "goal", "the target: a category plus attributes such as colour or ordinal"),
-    ArgSpec("through", "string_list", "categories the user asks to go through or walk on"),
+    ArgSpec("through", "string_list", "categories the user asks to go through or walk on"),  # plain names
     ArgSpec("avoid", "string_list", "categories the user asks to avoid or bypass"),
     ArgSpec("cautious", "boolean", "true when the user asks to go safely or carefully"),
 )
@@ -132,13 +134,18 @@ def _check_arg(skill: str, spec: ArgSpec, value: Any) -> Any:
             raise SkillError(f"{where} must be a string, got {type(value).__name__}")
         if len(value) > MAX_TEXT_CHARS:
             raise SkillError(f"{where} is longer than {MAX_TEXT_CHARS} characters")
-        return value.strip()
+        return plain_text(value)
     if spec.kind == "string_list":
+        from quadrupedgpt.reasoning.answers import clean_name  # local, as Goal below
+
         if not isinstance(value, list) or not all(isinstance(v, str) and len(v) <= 60 for v in value):
             raise SkillError(f"{where} must be a list of short strings, got {value!r:.80}")
         if len(value) > 20:
             raise SkillError(f"{where} has more than 20 entries")
-        return [v.strip().lower() for v in value if v.strip()]
+        try:
+            return list(dict.fromkeys(clean_name(v) for v in value if v.strip()))
+        except ValueError as exc:
+            raise SkillError(f"{where}: {exc}") from None
     if spec.kind == "boolean":
         if not isinstance(value, bool):
             raise SkillError(f"{where} must be true or false, got {value!r:.40}")
@@ -151,8 +158,17 @@ def _check_arg(skill: str, spec: ArgSpec, value: Any) -> Any:
         try:
             return Goal.model_validate(value).model_dump()
         except ValidationError as exc:
-            raise SkillError(f"{where} is not a valid goal: {str(exc).splitlines()[0]}") from None
+            err = exc.errors()[0]
+            loc = ".".join(str(p) for p in err.get("loc", ())) or "goal"
+            raise SkillError(f"{where} is not a valid goal: {loc}: {str(err.get('msg'))[:160]}") from None
     raise SkillError(f"{where}: unknown argument kind {spec.kind!r}")
+
+
+def plain_text(text: str) -> str:
+    """``text`` without control and format characters (terminal escapes, bidi overrides, NUL), its
+    whitespace runs made single spaces."""
+    kept = "".join(ch if unicodedata.category(ch)[0] != "C" else " " for ch in text)
+    return " ".join(kept.split())
 
 
 def validate_call(name: Any, args: Any = None) -> SkillCall:

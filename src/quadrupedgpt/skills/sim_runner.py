@@ -6,6 +6,12 @@ joint positions. While a motion runs the runner logs the body (:class:`MotionLog
 fall (tilt beyond ``fall_tilt_rad``, or the base touching the ground when it did not at the start). Between skills the controller
 holds the last posture. Other controllers (the navigation layer's walking) drive the same ``sim``
 through :meth:`SimSkillRunner.drive`, after which the runner holds the joints where they ended.
+
+The runner checks the simulation's health on every step (:func:`~quadrupedgpt.robot.health.unstable_reason`:
+MuJoCo warnings, non-finite state or torques). Once it is unstable the motion stops, ``unstable`` keeps
+the reason, the skill that was running fails with ``data["unstable"]`` (``ending`` ``unstable``), and
+every later skill fails the same way at once: an unstable simulation is never read as a fall to recover
+from, nor as a success.
 """
 
 from __future__ import annotations
@@ -16,9 +22,12 @@ from typing import Any
 
 import numpy as np
 
-from quadrupedgpt.errors import SkillError
+from quadrupedgpt.errors import RobotError, SkillError
+from quadrupedgpt.estimation.senses import RobotSenses
 from quadrupedgpt.robot.base import RobotState
+from quadrupedgpt.robot.command import MotorCommand
 from quadrupedgpt.robot.go2 import FOOT_RADIUS_M
+from quadrupedgpt.robot.health import unstable_reason
 from quadrupedgpt.robot.sim import SimGo2, build_model
 from quadrupedgpt.skills.measure import BodyMeasure, PostureThresholds, classify_posture
 from quadrupedgpt.skills.motion import JointTrajectory, PostureController, PostureGains
@@ -55,6 +64,7 @@ class MotionLog:
     max_joint_speed_rps: float = 0.0
     peak_torque_ratio: float = 0.0
     fell: str | None = None
+    unstable: str | None = None
 
     def add(self, m: BodyMeasure, dq: np.ndarray) -> None:
         self.time_s.append(m.time_s)
@@ -71,7 +81,8 @@ class MotionLog:
 
     def summary(self) -> dict[str, Any]:
         return {"max_joint_speed_rps": round(self.max_joint_speed_rps, 3),
-                "peak_torque_ratio": round(self.peak_torque_ratio, 3), "fell": self.fell}
+                "peak_torque_ratio": round(self.peak_torque_ratio, 3), "fell": self.fell,
+                **({"unstable": self.unstable} if self.unstable else {})}
 
 
 def standing_sim(terrain: Any = None) -> SimGo2:
@@ -93,19 +104,30 @@ class SimSkillRunner:
 
     def __init__(self, sim: SimGo2, config: SimSkillConfig = SimSkillConfig(), speaker: Speaker | None = None,
                  ground_z: float | None = None, on_step: Callable[[SimGo2], None] | None = None,
-                 skills: dict[str, SimSkill] | None = None):
+                 skills: dict[str, SimSkill] | None = None, senses: RobotSenses | None = None):
         from quadrupedgpt.skills.sim_skills import SIM_SKILLS  # the skills import this module
 
         self.sim, self.config = sim, config
+        # what the controllers read (the estimated state; the elevation map for walking); started here,
+        # at the pose the robot was placed at, and updated at every step of every motion and walk
+        self.senses = senses
+        if senses is not None:
+            senses.start()
         self.speaker = speaker if speaker is not None else SilentSpeaker()
         self._fixed_ground = ground_z is not None
         self.ground_z = float(sim.start_pos[2]) if ground_z is None else float(ground_z)
         self.on_step = on_step
         self.skills: dict[str, SimSkill] = dict(SIM_SKILLS if skills is None else skills)
         self.controller = PostureController(sim.torque_limits, config.gains)
-        self.controller.reset(sim.state())
+        self.controller.reset(self.sensed())
         self._callback_every = max(1, round(1.0 / (config.callback_hz * sim.control_dt_s)))
         self._steps = 0
+        self.unstable: str | None = None     # why the simulation became untrustworthy (sticky)
+
+    def sensed(self) -> RobotState:
+        """The state the robot's controllers read: the estimate of its senses (the simulator's own
+        state only without senses)."""
+        return self.senses.state if self.senses is not None else self.sim.state()
 
     # -- the SkillRunner protocol ----------------------------------------------------------------
     def measure(self) -> BodyMeasure:
@@ -123,10 +145,23 @@ class SimSkillRunner:
         return self.ground_z
 
     def run(self, skill_name: str, args: dict[str, Any] | None = None) -> SkillResult:
+        start = self.sim.time_s
+        if self.unstable is not None:
+            return SkillResult(False, f"unstable: the simulation is no longer trustworthy ({self.unstable})",
+                               start, start, {"unstable": self.unstable, "ending": "unstable"}, skill_name,
+                               dict(args or {}))
         self.update_ground()
         call = prepare(skill_name, args, self.posture(), set(self.skills))
-        start = self.sim.time_s
-        outcome = self.skills[call.name](self, call)
+        try:
+            outcome = self.skills[call.name](self, call)
+        except Exception:
+            if self.unstable is None:
+                raise
+            outcome = Outcome(False, "")   # the skill tripped over the blown-up state: reported below
+        if self.unstable is not None:
+            return SkillResult(False, f"unstable: {self.unstable}", start, self.sim.time_s,
+                               {**outcome.data, "unstable": self.unstable, "ending": "unstable"}, call.name,
+                               dict(call.args))
         data = {**outcome.data, "final": self.measure().as_dict()}
         posture = self.posture()
         data["posture"] = posture.value if posture is not None else None
@@ -149,7 +184,7 @@ class SimSkillRunner:
         motions meant to start and pass through large tilts (righting after a fall): no fall check."""
         if len(poses) != len(durations_s):
             raise SkillError(f"{len(poses)} poses need {len(poses)} durations, got {len(durations_s)}")
-        state = self.sim.state()
+        state = self.sensed()
         traj = JointTrajectory.through(state.q, [self.joints(p) for p in poses], list(durations_s))
         self.controller.follow(traj, state.time_s)
         settle = self.config.settle_s if settle_s is None else settle_s
@@ -159,20 +194,27 @@ class SimSkillRunner:
         """Keep the current joint targets for ``duration_s`` of simulated time."""
         return self._advance(duration_s)
 
-    def drive(self, compute: Callable[[RobotState], np.ndarray], duration_s: float) -> MotionLog:
-        """Run another controller's ``compute(state) -> torques`` for ``duration_s``, then hold the
-        joints where it left them."""
+    def drive(self, compute: Callable[[RobotState], MotorCommand], duration_s: float) -> MotionLog:
+        """Run another controller's ``compute(state) -> MotorCommand`` for ``duration_s`` (``state``:
+        :meth:`sensed`), then hold the joints where it left them."""
         log = self._advance(duration_s, compute)
-        self.controller.reset(self.sim.state())
+        self.controller.reset(self.sensed())
         return log
 
-    def _advance(self, duration_s: float, compute: Callable[[RobotState], np.ndarray] | None = None,
+    def _advance(self, duration_s: float, compute: Callable[[RobotState], MotorCommand] | None = None,
                  falls: bool = True) -> MotionLog:
         sim, cfg, log = self.sim, self.config, MotionLog()
         self.controller.peak_demand = np.zeros(12)
         fn = compute if compute is not None else self.controller.compute
         lying = sim.body_contact()   # a motion may start lying down (stand_up after a collapse)
         for _ in range(round(duration_s / sim.control_dt_s)):
+            if self.unstable is not None:
+                log.unstable = self.unstable
+                break
+            why = unstable_reason(sim.data)
+            if why is not None:
+                self.unstable = log.unstable = f"{why} at t={sim.time_s:.2f} s"
+                break
             state = sim.state()
             m = BodyMeasure.of(state, self.ground_z)
             log.add(m, state.dq)
@@ -180,8 +222,18 @@ class SimSkillRunner:
             if falls and (m.tilt_rad > cfg.fall_tilt_rad or (touching and not lying)):
                 log.fell = f"fell at t={m.time_s:.2f} s (tilt {m.tilt_rad:.2f} rad, base on the ground {touching})"
                 break
-            sim.apply_torques(fn(state))
+            if compute is not None and (why := unstable_reason(sim.data, state)) is not None:
+                self.unstable = log.unstable = f"{why} at t={sim.time_s:.2f} s"   # another controller may
+                break                                                             # never return on NaN
+            try:
+                out = fn(self.sensed())
+            except RobotError as exc:         # a motor command or a sensor reading that is not finite
+                self.unstable = log.unstable = f"{exc} at t={sim.time_s:.2f} s"
+                break
+            sim.apply_command(out)
             sim.step()
+            if self.senses is not None:
+                self.senses.observe(out)
             self._steps += 1
             if self.on_step is not None and self._steps % self._callback_every == 0:
                 self.on_step(sim)

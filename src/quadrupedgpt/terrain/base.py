@@ -50,6 +50,13 @@ def check_real(
     return value
 
 
+def check_seed(owner: str, value: Any) -> int:
+    """Return ``value`` as an int, or raise TerrainError unless it is a non-negative integer."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+        raise TerrainError(f"{owner}.seed must be a non-negative integer, got {value!r}")
+    return int(value)
+
+
 @dataclass(frozen=True, kw_only=True)
 class Terrain(abc.ABC):
     """A terrain kind: subclasses add their parameters and define the heights on the tile.

@@ -62,9 +62,13 @@ class HeightGrid:
         ``z_b = z[r, c+1]``, ``z_c = z[r+1, c+1]``, ``z_d = z[r+1, c]``:
         ``z = z_a + u (z_b - z_a) + v (z_c - z_b)`` where ``u >= v``, else
         ``z = z_a + v (z_d - z_a) + u (z_c - z_d)``.
-        Points beyond the grid take the height of the nearest grid edge point.
+        Points beyond the grid take the height of the nearest grid edge point; a non-finite point
+        (NaN, inf) has height NaN.
         """
         x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+        finite = np.isfinite(x) & np.isfinite(y)
+        if not finite.all():
+            x, y = np.where(finite, x, 0.0), np.where(finite, y, 0.0)
         n = self.heights.shape[0]
         gx = np.clip(x / self.resolution_m + self.half_cells, 0.0, n - 1.0)
         gy = np.clip(y / self.resolution_m + self.half_cells, 0.0, n - 1.0)
@@ -75,4 +79,5 @@ class HeightGrid:
         za, zb, zc, zd = z[r, c], z[r, c + 1], z[r + 1, c + 1], z[r + 1, c]
         lower = za + u * (zb - za) + v * (zc - zb)
         upper = za + v * (zd - za) + u * (zc - zd)
-        return np.where(u >= v, lower, upper)
+        out = np.where(u >= v, lower, upper)
+        return out if finite.all() else np.where(finite, out, np.nan)

@@ -8,22 +8,21 @@ from typing import Any
 
 from quadrupedgpt.errors import TerrainError
 from quadrupedgpt.terrain.base import Terrain
+from quadrupedgpt.terrain.boxes import Boxes
+from quadrupedgpt.terrain.draws import benchmark_slope, benchmark_stairs
 from quadrupedgpt.terrain.kinds import Flat, Slope, Stairs
 from quadrupedgpt.terrain.uneven import Uneven
 
-KINDS: dict[str, type[Terrain]] = {cls.kind: cls for cls in (Flat, Slope, Stairs, Uneven)}
+KINDS: dict[str, type[Terrain]] = {cls.kind: cls for cls in (Flat, Slope, Stairs, Uneven, Boxes)}
 
-# The paper's benchmark terrains (Table "terrains"), plus flat ground.
+# The paper's benchmark terrains (Table "terrains"), plus flat ground; a seed jitters each one's treads,
+# risers or slope round the paper's values, or draws the uneven ground (terrain/draws.py).
 BENCHMARK: dict[str, Callable[[int], Terrain]] = {
     "flat": lambda seed: Flat(name="flat"),
-    "uphill_slope": lambda seed: Slope(slope=-0.15, platform_size_m=0.6, name="uphill_slope"),
-    "downhill_slope": lambda seed: Slope(slope=0.4, platform_size_m=0.8, name="downhill_slope"),
-    "upward_stairs": lambda seed: Stairs(
-        step_width_m=0.5, step_height_m=-0.1, platform_size_m=0.8, name="upward_stairs"
-    ),
-    "downward_stairs": lambda seed: Stairs(
-        step_width_m=0.5, step_height_m=0.1, platform_size_m=1.0, name="downward_stairs"
-    ),
+    "uphill_slope": lambda seed: benchmark_slope("uphill_slope", seed, -0.15, 0.6),
+    "downhill_slope": lambda seed: benchmark_slope("downhill_slope", seed, 0.4, 0.8),
+    "upward_stairs": lambda seed: benchmark_stairs("upward_stairs", seed, -0.1, 0.8),
+    "downward_stairs": lambda seed: benchmark_stairs("downward_stairs", seed, 0.1, 1.0),
     # legged_gym's random ground has no platform; like the other tiles, the benchmark one gets a 1 m
     # start platform so that the robot starts standing on its four feet.
     "uneven_ground": lambda seed: Uneven(
@@ -34,7 +33,8 @@ TERRAIN_NAMES: tuple[str, ...] = tuple(BENCHMARK)
 
 
 def get_terrain(name: str, seed: int = 0) -> Terrain:
-    """The benchmark terrain called ``name``; ``seed`` draws the random ones (uneven ground)."""
+    """The benchmark terrain called ``name``, draw ``seed`` (jittered treads, risers or slope; the uneven
+    ground's bumps)."""
     if not isinstance(name, str) or name not in BENCHMARK:
         raise TerrainError(f"unknown terrain {name!r}; allowed: {', '.join(TERRAIN_NAMES)}")
     return BENCHMARK[name](seed)

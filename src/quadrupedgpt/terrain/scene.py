@@ -124,3 +124,31 @@ def add_height_field(spec: mujoco.MjSpec, grid: HeightGrid, material: str) -> mu
         material=material,
         friction=list(GROUND_FRICTION),
     )
+
+
+Box = tuple[float, float, float, float, float, float]   # x_min, x_max, y_min, y_max, z_min, z_max
+
+
+def square_ring(d_out: float, d_in: float, z_min: float, z_max: float) -> list[Box]:
+    """The square annulus ``d_in < max(|x|, |y|) <= d_out`` as four boxes (two full-width, two short)."""
+    return [(-d_out, d_out, d_in, d_out, z_min, z_max), (-d_out, d_out, -d_out, -d_in, z_min, z_max),
+            (d_in, d_out, -d_in, d_in, z_min, z_max), (-d_out, -d_in, -d_in, d_in, z_min, z_max)]
+
+
+def add_boxes(spec: mujoco.MjSpec, boxes: list[Box], material: str, prefix: str = "") -> mujoco.MjsGeom:
+    """Add static box geoms: the ground itself (``terrain``, ``terrain_1``, ...) or, with ``prefix``,
+    boxes on it (``<prefix>_0``, ...); returns the first."""
+    _check_free(spec, "geom", GROUND_NAME if not prefix else f"{prefix}_0")
+    geoms = []
+    for i, (x0, x1, y0, y1, z0, z1) in enumerate(boxes):
+        if x1 - x0 <= 0 or y1 - y0 <= 0 or z1 - z0 <= 0:
+            raise TerrainError(f"empty ground box {(x0, x1, y0, y1, z0, z1)}")
+        geoms.append(spec.worldbody.add_geom(
+            name=f"{prefix}_{i}" if prefix else GROUND_NAME if i == 0 else f"{GROUND_NAME}_{i}",
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=[(x1 - x0) / 2, (y1 - y0) / 2, (z1 - z0) / 2],
+            pos=[(x0 + x1) / 2, (y0 + y1) / 2, (z0 + z1) / 2],
+            material=material,
+            friction=list(GROUND_FRICTION),
+        ))
+    return geoms[0]

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from quadrupedgpt.errors import TerrainError
-from quadrupedgpt.terrain.base import Terrain, check_real
+from quadrupedgpt.terrain.base import Terrain, check_real, check_seed
 
 MAX_ROUGHNESS_M = 1.0
 
@@ -49,8 +49,7 @@ class Uneven(Terrain):
             raise TerrainError(
                 f"Uneven: max_height_m = {hi} is below min_height_m = {lo}; allowed: max >= min"
             )
-        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
-            raise TerrainError(f"Uneven.seed must be a non-negative integer, got {self.seed!r}")
+        check_seed("Uneven", self.seed)
         check_real(
             "Uneven", "downsampled_scale_m", self.downsampled_scale_m, self.resolution_m, self.tile_size_m
         )

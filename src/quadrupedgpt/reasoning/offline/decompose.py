@@ -51,11 +51,12 @@ SKILL_PATTERNS: list[tuple[re.Pattern[str], str, Callable[[str], dict[str, Any]]
 _LOCATIVE = re.compile(r"\b(?:next to|beside|near|by|in front of|on top of|on|onto|at|behind|close to)\s+(.+)$")
 _REPEAT = re.compile(r"\b(twice|thrice|two times|three times|four times|five times|(\d) times)\b")
 _COUNTS = {"twice": 2, "thrice": 3, "two times": 2, "three times": 3, "four times": 4, "five times": 5}
+_TRAILING = re.compile(r"\b(?:and|or)\s+((?:and\s+|or\s+)*\w.*)$")   # "sit down and reboot": not a skill
 _NEGATED = re.compile(r"^(?:do not|never|not|no|stop)\b")
 _LEAD = re.compile(r"^(?:(?:and|then|also|first|firstly|finally|next|lastly|please|now|after that|"
                    r"afterwards|and then|ok|okay|just|to|hey|robot|buddy|can you|could you|would you|"
                    r"i want you to|i would like you to|i'd like you to|go ahead and|kindly)\b\s*)+")
-_SPLIT = re.compile(r"\s*(?:,|;|\band then\b|\bthen\b|\bafter that\b|\bafterwards\b|\bfinally\b|"
+_SPLIT = re.compile(r"\s*(?:,|;|&&?|\|\||\band then\b|\bthen\b|\bafter that\b|\bafterwards\b|\bfinally\b|"
                     r"\bfollowed by\b|\blastly\b)\s*")
 _AND_VERB = re.compile(r"\s+(?:and|or)\s+(?=(?:find|go|walk|run|move|head|come|get|navigate|reach|"
                        r"approach|locate|look|search|sit|stand|squat|greet|shake|lift|raise|give|say|"
@@ -112,6 +113,9 @@ def _classify(clause: str, restore: Restorer, warnings: list[str]) -> list[_Clau
         if loc and noun_phrase(loc.group(1)) is not None:
             out.append(_Clause("nav", f"go to {loc.group(1)}"))
         call = validate_call(name, make_args(restore(clause)))
+        rest = _TRAILING.search(clause, SKILL_PATTERNS[i][0].search(clause).end())
+        if rest and not loc and name != "speaking":
+            warnings.append(f"ignored {restore(rest.group(1))!r} after {name}: no skill matches it")
         return out + [_Clause("skill", clause, call)] * min(count, 5)
     if has_navigation(clause):
         return [_Clause("nav" if parse_navigation(clause).goal else "mod", clause)]

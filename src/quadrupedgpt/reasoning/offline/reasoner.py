@@ -41,6 +41,10 @@ class OfflineReasoner:
         self.config = config or ReasonerConfig()
         self._matcher = matcher
 
+    def preflight(self) -> str:
+        """Nothing to reach: the offline reasoner always answers."""
+        return "offline reasoner: nothing to check"
+
     @property
     def matcher(self) -> CategoryMatcher:
         """The unknown-word matcher, built on first use (``config.embeddings``)."""

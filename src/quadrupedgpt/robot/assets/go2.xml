@@ -2,11 +2,16 @@
      Written from the published Go2 facts (link offsets, masses, inertias, joint ranges, torque limits,
      foot spheres); primitive collision geometry and simple visuals, no meshes.
      Joint and actuator order: FL, FR, RL, RR x (hip, thigh, calf). Actuators are torque motors.
-     Deviation from the published model: joint damping 0.1 N m s/rad instead of 2 (a torque-controlled
-     leg swinging at 3 Hz would spend most of its torque on that damping). -->
+     The IMU's gyro and accelerometer at the site "imu" are added in code (robot/sensors.py
+     add_imu_sensors), for this model and the official one alike.
+     Contact and solver as the official model (mujoco_menagerie unitree_go2): elliptic cones,
+     impratio 100, Euler integration, foot spheres condim 6 with priority 1 and friction 0.8 0.02 0.01.
+     Deviations, each measured (docs/locomotion.md, "The model against the official one"):
+     joint damping 0.1 N m s/rad instead of 2, MuJoCo's default foot solimp instead of 0.015 1 0.031,
+     timestep 2.5 ms instead of MuJoCo's default 2 ms (two physics steps per 5 ms control step). -->
 <mujoco model="quadrupedgpt_go2">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.005" cone="elliptic" impratio="10" integrator="implicitfast"/>
+  <option timestep="0.0025" cone="elliptic" impratio="100"/>
   <default>
     <default class="go2">
       <geom friction="0.6" margin="0.001" condim="1"/>
@@ -33,7 +38,7 @@
         <geom group="3" rgba="0.5 0.5 0.5 0"/>
         <default class="foot">
           <geom type="sphere" size="0.022" pos="-0.002 0 -0.213" priority="1"
-                condim="3" friction="0.8 0.02 0.01" rgba="0.1 0.1 0.1 1" group="2"/>
+                condim="6" friction="0.8 0.02 0.01" rgba="0.1 0.1 0.1 1" group="2"/>
         </default>
       </default>
     </default>
@@ -158,11 +163,6 @@
     <motor name="RR_thigh" joint="RR_thigh_joint" class="thigh_motor"/>
     <motor name="RR_calf" joint="RR_calf_joint" class="knee"/>
   </actuator>
-  <sensor>
-    <gyro name="imu_gyro" site="imu"/>
-    <accelerometer name="imu_acc" site="imu"/>
-    <framequat name="imu_quat" objtype="site" objname="imu"/>
-  </sensor>
   <keyframe>
     <key name="home" qpos="0 0 0.27 1 0 0 0 0 0.9 -1.8 0 0.9 -1.8 0 0.9 -1.8 0 0.9 -1.8"/>
   </keyframe>
