@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from functools import cache
 from typing import Annotated, Any, Literal, Union
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, create_model, field_validator, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, create_model, model_validator
 
 from quadrupedgpt.behavior import PARAM_SPECS, PITCH_LEVEL_NAMES, Gait, Level
 from quadrupedgpt.terrain.registry import TERRAIN_NAMES
@@ -43,6 +43,16 @@ def clean_name(value: Any) -> str:
 NAME_PATTERN = r"^ *[A-Za-z0-9][A-Za-z0-9 '\-_]*$"
 Name = Annotated[str, Field(min_length=1, max_length=MAX_NAME_CHARS, pattern=NAME_PATTERN), AfterValidator(clean_name)]
 Reason = Annotated[str, Field(max_length=MAX_REASON_CHARS)]
+
+
+def _not_zeroth(v: int) -> int:
+    if v == 0:
+        raise ValueError("ordinal counts from 1 (first); -1 is the last")
+    return v
+
+
+#: "the second" is 2, "the last" -1; 0 is no ordinal
+Ordinal = Annotated[int, Field(ge=-1, le=20), AfterValidator(_not_zeroth)]
 GaitName = Literal[tuple(g.value for g in Gait)]          # type: ignore[valid-type]
 LevelName = Literal[tuple(lv.value for lv in Level)]      # type: ignore[valid-type]
 PitchLevelName = Literal[tuple(lv.value for lv in Level) + PITCH_LEVEL_NAMES]  # type: ignore[valid-type]
@@ -103,15 +113,8 @@ class GoalAnswer(Answer):
 
     category: Name
     color: Name | None = None
-    ordinal: int | None = Field(default=None, ge=-1, le=20)
+    ordinal: Ordinal | None = None
     attributes: list[Name] = Field(default_factory=list, max_length=10)
-
-    @field_validator("ordinal")
-    @classmethod
-    def _not_zeroth(cls, v: int | None) -> int | None:
-        if v == 0:
-            raise ValueError("ordinal counts from 1 (first); -1 is the last")
-        return v
 
 
 class TargetAnswer(Answer):

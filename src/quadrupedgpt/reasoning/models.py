@@ -10,7 +10,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from quadrupedgpt.behavior import NUMERIC_PARAMS, PARAM_SPECS, BehaviorParams, Gait, Level
-from quadrupedgpt.reasoning.answers import Name
+from quadrupedgpt.reasoning.answers import Name, Ordinal
 from quadrupedgpt.skills.registry import SkillCall
 from quadrupedgpt.terrain.registry import TERRAIN_NAMES
 
@@ -120,16 +120,9 @@ class Goal(BaseModel):
 
     category: Name
     color: Name | None = None
-    ordinal: int | None = Field(default=None, ge=-1, le=20)  # 1 = first, 2 = second, -1 = last
+    ordinal: Ordinal | None = None                       # 1 = first, 2 = second, -1 = last
     attributes: list[Name] = Field(default_factory=list, max_length=10)
     phrase: str = Field(default="", max_length=120)
-
-    @field_validator("ordinal")
-    @classmethod
-    def _not_zeroth(cls, v: int | None) -> int | None:
-        if v == 0:
-            raise ValueError("ordinal counts from 1 (first); -1 is the last")
-        return v
 
 
 class NavigationTarget(BaseModel):
