@@ -12,7 +12,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from quadrupedgpt.agent_trace import read_trace
+from quadrupedgpt.agent.trace import read_trace
 
 FPS = 25.0
 

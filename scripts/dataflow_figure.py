@@ -19,7 +19,7 @@ BOXES = {
     "instr": (0.2, 8.4, 2.4, 1.1, "instruction\n(CLI, chat, Python)", "out"),
     "reasoner": (3.3, 8.2, 3.6, 1.5, ("Reasoner (offline or LMM endpoint)\ndecompose → plan_instruction\n"
                  "validated SkillCalls"), "reason"),
-    "agent": (7.7, 8.2, 3.6, 1.5, ("Agent (agent.py)\nskills in order, posture repair,\nfall recovery, "
+    "agent": (7.7, 8.2, 3.6, 1.5, ("Agent (agent/core.py)\nskills in order, posture repair,\nfall recovery, "
               "bounded re-plan"), "agent"),
     "trace": (12.2, 8.6, 3.5, 0.9, "trace.jsonl · summary · video\nsemantic + cost map PNGs", "out"),
     "runner": (7.7, 5.9, 3.6, 1.4, "SkillRunner\nSimSkillRunner | RealSkillRunner\nmeasured SkillResult", "skill"),

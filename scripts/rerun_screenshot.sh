@@ -13,7 +13,7 @@ export RERUN_ANALYTICS=0
 "$BIN" rrd filter --drop-entity /camera/overview --drop-entity /world/robot/base/head_camera/depth "$RRD" -o "$TMP/small.rrd"
 "${PYTHON:-.venv/bin/python}" -c "
 import rerun as rr, sys
-from quadrupedgpt.agent_rerun import blueprint
+from quadrupedgpt.agent.rerun import blueprint
 from quadrupedgpt.world.scenarios import make_world
 blueprint(rr, make_world('bed_grass_clothes')).save('quadrupedgpt', sys.argv[1])" "$TMP/layout.rbl"
 "$BIN" --web-viewer --web-viewer-port 9093 --port 9879 --renderer webgl "$TMP/small.rrd" "$TMP/layout.rbl" > "$TMP/viewer.log" 2>&1 &

@@ -146,3 +146,38 @@ def test_go2_head_camera_sees_a_labelled_world() -> None:
     assert {"floor", "wall"} <= cats and np.all(frame.seg_ids >= 0)
     robot_geoms = [g for g in range(model.ngeom) if not model.geom(g).name.startswith("w")]
     assert robot_geoms and np.all(world.label_table(model).geom_uid[robot_geoms] == 0)
+
+
+class _FlakyRenderer:
+    """A stand-in for MuJoCo's renderer whose segmentation read-back fails ``fails`` times (MuJoCo's
+    own renderer raised IndexError once in 44 agent episodes on a loaded machine)."""
+
+    def __init__(self, fails: int) -> None:
+        self.fails, self.calls, self.seg_on = fails, 0, False
+
+    def enable_segmentation_rendering(self):
+        self.seg_on = True
+
+    def disable_segmentation_rendering(self):
+        self.seg_on = False
+
+    def update_scene(self, data, camera):
+        pass
+
+    def render(self):
+        self.calls += 1
+        if self.calls <= self.fails:
+            raise IndexError("index 15820096 is out of bounds for axis 0 with size 61")
+        return np.zeros((2, 2, 2), np.int32)
+
+
+def test_a_bad_segmentation_read_back_is_rendered_again_then_a_render_error():
+    from quadrupedgpt.perception.camera import Camera
+    from quadrupedgpt.render import RenderError
+
+    once = _FlakyRenderer(1)
+    assert Camera._segmentation(once, None, 0).shape == (2, 2, 2) and once.calls == 2 and not once.seg_on
+    always = _FlakyRenderer(5)
+    with pytest.raises(RenderError, match="outside the scene"):
+        Camera._segmentation(always, None, 0)
+    assert always.calls == 2 and not always.seg_on

@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 from quadrupedgpt import cli
-from quadrupedgpt.agent_trace import read_trace
+from quadrupedgpt.agent.trace import read_trace
 
 DEEP = '{"h_z": ' * 60_000 + "1" + "}" * 60_000   # a JSON object nested 60,000 deep
 UNWRITABLE = "/proc/quadrupedgpt-test"          # /proc takes no new files, even for root
@@ -120,10 +120,10 @@ def test_credentials_in_a_url_are_never_echoed(tmp_path, capsys):
     assert rc == 2 and "s3cret" not in err and "http://***@127.0.0.1:9/v1" in err
 
 
-def test_plan_warns_about_words_no_skill_matches(capsys):
-    assert cli.main(["plan", "--json", "sit down && reboot"]) == 0
+def test_plan_refuses_words_no_skill_matches(capsys):
+    assert cli.main(["plan", "--json", "sit down && reboot"]) == 1       # no half plan: nothing runs
     out = json.loads(capsys.readouterr().out)
-    assert [s["name"] for s in out["skills"]] == ["sit_down"] and "reboot" in out["warnings"][0]
+    assert out["skills"] == [] and out["refusal"].startswith("cannot do 'reboot'")
 
 
 def _cli(*args: str, stdin: bytes | None = None, argv_bytes: list[bytes] | None = None) -> subprocess.CompletedProcess:

@@ -33,3 +33,10 @@ def test_semantic_picture_colours_each_layer_and_writes_a_png(tmp_path):
     cost[:, 5] = 1.0
     out = save_map_figure(tmp_path / "map.png", m, cost, np.array([[20.0, 20.0], [30.0, 10.0]]), title="t")
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 5000
+
+
+def test_a_category_has_the_same_colour_in_every_run_whatever_else_the_map_holds():
+    alone = category_colours(["bed"])["bed"]
+    assert category_colours(["sofa", "grass", "bed"])["bed"] == alone == (148, 103, 189)
+    # a name outside the fixed table: chosen by a checksum of the name, not by its position
+    assert category_colours(["zebra", "bed"])["zebra"] == category_colours(["bed", "cat", "zebra"])["zebra"]

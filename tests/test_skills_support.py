@@ -10,6 +10,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from quadrupedgpt.robot.placement import STAND_HEIGHT_M
 from quadrupedgpt.robot.sim import SimGo2, build_model
 from quadrupedgpt.skills.measure import (
     BodyMeasure,
@@ -20,7 +21,7 @@ from quadrupedgpt.skills.measure import (
 )
 from quadrupedgpt.skills.poses import STAND, pose_joints
 from quadrupedgpt.skills.registry import Posture
-from quadrupedgpt.skills.sim_runner import STAND_HEIGHT_M, SimSkillRunner
+from quadrupedgpt.skills.sim_runner import SimSkillRunner
 
 # feet 0.38 m apart along the body, 0.28 m across (FL, FR, RL, RR)
 FEET = np.array([[0.19, 0.14, 0.0], [0.19, -0.14, 0.0], [-0.19, 0.14, 0.0], [-0.19, -0.14, 0.0]])

@@ -154,3 +154,16 @@ def test_example_world_seeds_move_the_start_but_seed_0_is_the_nominal_one():
     for x, y, yaw in starts:
         assert abs(x - 1.0) <= 0.2 and abs(y - 3.0) <= 0.2 and abs(yaw) <= 0.3
         assert all(isinstance(v, float) for v in (x, y, yaw))
+
+
+def test_a_generated_room_starts_the_robot_on_free_floor_with_room_around_it():
+    for seed in range(20):
+        world = make_world("generated", seed)
+        x, y, yaw = world.spec.markers["start"]
+        assert -np.pi <= yaw <= np.pi
+        xy = np.array([[x, y]])
+        for inst in world.instances.values():
+            if inst.category == "floor":
+                continue
+            # the standing Go2's footprint (a 0.45 m circle) clear of every wall, object and patch
+            assert inst.footprint.distance(xy)[0] >= 0.45, (seed, inst.category)

@@ -20,9 +20,9 @@ from quadrupedgpt.errors import QuadrupedGPTError
 # name -> (module, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
     "walk": ("quadrupedgpt.locomotion.walk_cli", "walk the simulated Go2 on a terrain (optionally write a video)"),
-    "run": ("quadrupedgpt.agent_cli", "the main job: an instruction carried out by the agent in simulation "
+    "run": ("quadrupedgpt.agent.cli", "the main job: an instruction carried out by the agent in simulation "
             "(default: the paper's example)"),
-    "chat": ("quadrupedgpt.chat_cli", "interactive: each line an instruction carried out in the running simulation"),
+    "chat": ("quadrupedgpt.agent.chat", "interactive: each line an instruction carried out in the running simulation"),
     "plan": ("quadrupedgpt.reasoning.plan_cli", "decompose an instruction into skills (offline or an LMM)"),
     "lss": ("quadrupedgpt.adaptation.lss_cli", "Location-Simulation-Selection: behaviour parameters for a terrain"),
 }

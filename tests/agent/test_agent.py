@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from quadrupedgpt.agent import Agent, AgentConfig
-from quadrupedgpt.agent_trace import Trace, read_trace
+from quadrupedgpt.agent.trace import Trace, read_trace
 from quadrupedgpt.errors import ReasonerError
 from quadrupedgpt.reasoning import ReasonerConfig, make_reasoner
 from quadrupedgpt.robot.command import MotorCommand
@@ -94,8 +94,9 @@ def test_failing_again_stops_and_skips_the_rest(runner, fake_nav):
 
 
 def test_target_not_found_after_exploring_stops_without_replanning(runner, fake_nav):
-    why = "no_reachable_goal: 'purple elephant' not in memory and no frontier left to explore"
-    runner.register("navigate_to", fake_nav(Outcome(False, why, {"ending": "no_reachable_goal"})))
+    why = ("not_found: 'purple elephant' not in memory and no frontier left to explore; saw no elephant; "
+           "saw bed, clothes, grass")
+    runner.register("navigate_to", fake_nav(Outcome(False, why, {"ending": "not_found"})))
     agent = Agent(make_reasoner(), runner)
     report = agent.execute("find the purple elephant and sit next to it")
     assert report.status == "stopped" and why in report.reason and report.replans == 0

@@ -9,7 +9,7 @@ import imageio.v2 as imageio
 import pytest
 
 from quadrupedgpt import cli
-from quadrupedgpt.agent_trace import read_trace
+from quadrupedgpt.agent.trace import read_trace
 
 
 def test_run_writes_video_trace_and_summary(tmp_path, capsys):

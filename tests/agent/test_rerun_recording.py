@@ -68,7 +68,7 @@ def test_camera_frustum_images_and_timelines(recording):
 
 def test_maps_and_paths_of_a_navigation(tmp_path):
     """log_navigation with a navigation result's parts (a real InstanceMap, cost and plan)."""
-    from quadrupedgpt.agent_rerun import RerunRecorder
+    from quadrupedgpt.agent.rerun import RerunRecorder
     from quadrupedgpt.mapping.geometry import MapGeometry
     from quadrupedgpt.mapping.instance_map import InstanceMap
     from quadrupedgpt.skills.sim_runner import standing_sim

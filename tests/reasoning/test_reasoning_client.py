@@ -9,7 +9,7 @@ import json
 
 import pytest
 
-from quadrupedgpt.agent_trace import RecordingReasoner, Trace
+from quadrupedgpt.agent.trace import RecordingReasoner, Trace
 from quadrupedgpt.errors import ConfigError, ReasonerError
 from quadrupedgpt.reasoning import ReasonerConfig, make_reasoner
 from quadrupedgpt.reasoning.client import redact_url

@@ -83,7 +83,9 @@ def test_bad_input_is_refused(offline, bad):
 
 def test_only_allowed_skills(offline):
     plan = offline.decompose("sit down, then bark", skills=[SKILLS["sit_down"], SKILLS["stand_up"]])
-    assert names(plan) == ["sit_down"] and "speaking" in plan.warnings[-1]
+    assert names(plan) == [] and "speaking (not available here)" in plan.refusal   # honest: no half plan
+    plan = offline.decompose("sit down, then stand up", skills=[SKILLS["sit_down"], SKILLS["stand_up"]])
+    assert names(plan) == ["sit_down", "stand_up"]
 
 
 def test_shipped_set_meets_the_bar(offline):

@@ -25,9 +25,9 @@ def run_task(task: AgentTask, seed: int, gaits: str = "presets", trace_dir: str 
     import tempfile
 
     from quadrupedgpt.agent import Agent
-    from quadrupedgpt.agent_navigation import NavigationOptions, attach_navigation
-    from quadrupedgpt.agent_session import SessionConfig, SimSession
-    from quadrupedgpt.agent_trace import Trace
+    from quadrupedgpt.agent.navigation import NavigationOptions, attach_navigation
+    from quadrupedgpt.agent.session import SessionConfig, SimSession
+    from quadrupedgpt.agent.trace import Trace
     from quadrupedgpt.reasoning import make_reasoner
 
     world = bench_world(task.world, seed)
@@ -35,11 +35,11 @@ def run_task(task: AgentTask, seed: int, gaits: str = "presets", trace_dir: str 
     session = SimSession(SessionConfig(world=task.world, seed=seed, speech_dir=speech), world=world)
     trace = Trace(Path(trace_dir) / f"{task.id}_seed{seed}.jsonl" if trace_dir else None)
     agent = Agent(make_reasoner(), session.runner, trace)
-    attach_navigation(session.runner, world, agent.reasoner, NavigationOptions(gaits=gaits))
+    attach_navigation(session.runner, world, agent.reasoner, NavigationOptions(gaits=gaits), trace)
     t0 = time.perf_counter()
     try:
         report = agent.execute(task.instruction)
-    except Exception as exc:  # noqa: BLE001 -- a bug in one episode fails that episode, not the benchmark
+    except Exception as exc:
         trace.close()
         return _crashed(task, seed, exc, session.sim.time_s, time.perf_counter() - t0)
     wall = time.perf_counter() - t0
@@ -48,13 +48,25 @@ def run_task(task: AgentTask, seed: int, gaits: str = "presets", trace_dir: str 
     xy = session.sim.state().base_pos[:2]
     ok, problems = judge(task, report, world, xy, posture.value if posture else None)
     nav = [s.result.data for s in report.steps if s.call.name == "navigate_to"]
-    return {"id": task.id, "world": task.world, "seed": seed, "instruction": task.instruction, "success": ok,
+    return {"id": task.id, "kind": task.kind, "world": task.world, "seed": seed, "instruction": task.instruction, "success": ok,
             "problems": problems, "status": report.status, "reason": report.reason,
             "skills": [f"{s.call.name}{'' if s.result.ok else '(failed)'}" for s in report.steps],
             "replans": report.replans, "recoveries": report.recoveries,
             "robot_time_s": round(session.sim.time_s, 1), "wall_s": round(wall, 1),
             "goal_distance_m": _finite(nav[-1].get("goal_distance_m")) if nav else None,
-            "falls": sum(int(d.get("falls", 0)) for d in nav)}
+            "falls": sum(int(d.get("falls", 0)) for d in nav), "through": _through(nav)}
+
+
+def _through(nav: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
+    """Ground truth per ``through`` category over all navigate_to runs: whether the walked path entered
+    and exited it in one of them, and the largest share of a path on it."""
+    out: dict[str, dict[str, Any]] = {}
+    for d in nav:
+        for cat, t in (d.get("through_truth") or {}).items():
+            o = out.setdefault(cat, {"crossed": False, "share": 0.0})
+            o["crossed"] = o["crossed"] or bool(t.get("entered") and t.get("exited"))
+            o["share"] = max(o["share"], float(t.get("share", 0.0)))
+    return out
 
 
 def _crashed(task: AgentTask, seed: int, exc: Exception, robot_s: float, wall_s: float) -> dict[str, Any]:
@@ -64,7 +76,8 @@ def _crashed(task: AgentTask, seed: int, exc: Exception, robot_s: float, wall_s:
     why = f"crashed: {type(exc).__name__}: {exc} (at {Path(where.filename).name}:{where.lineno})"
     return {"id": task.id, "world": task.world, "seed": seed, "instruction": task.instruction, "success": False,
             "problems": [why], "status": "crashed", "reason": why, "skills": [], "replans": 0, "recoveries": 0,
-            "robot_time_s": round(robot_s, 1), "wall_s": round(wall_s, 1), "goal_distance_m": None, "falls": 0}
+            "robot_time_s": round(robot_s, 1), "wall_s": round(wall_s, 1), "goal_distance_m": None, "falls": 0,
+            "through": {}}
 
 
 def _finite(x: Any) -> float | None:
@@ -84,7 +97,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def _jobs(args: argparse.Namespace) -> list[tuple[AgentTask, int]]:
     jobs = [(example_task(), s) for s in range(args.seeds)]
-    jobs += [(t, 0) for t in load_tasks(args.tasks)]
+    jobs += [(t, t.seed) for t in load_tasks(args.tasks)]
     if args.only is not None:
         known = sorted({t.id for t, _ in jobs})
         unknown = sorted(set(args.only) - set(known))

@@ -18,8 +18,10 @@ from typing import Any
 
 import numpy as np
 
-from quadrupedgpt.agent_report import AgentReport
+from quadrupedgpt.agent.report import AgentReport
 from quadrupedgpt.errors import ConfigError
+from quadrupedgpt.navigation.session import goal_distance_m
+from quadrupedgpt.planning.navigator import NavGoal
 from quadrupedgpt.world.build import World
 from quadrupedgpt.world.scenarios import make_world
 from quadrupedgpt.world.spec import ObjectSpec, PatchSpec, RoomSpec, WorldSpec
@@ -61,7 +63,10 @@ def bench_world(name: str, seed: int) -> World:
 
 @dataclass(frozen=True)
 class AgentTask:
-    """One benchmark task (see the module docstring)."""
+    """One benchmark task (see the module docstring). ``goals``: the targets of the walks, in order
+    (each ``{"category", "colour"?, "ordinal"?, "near"?}``: the k-th successful navigate_to must end within
+    0.5 m of the world instance the k-th goal means); ``through``: categories the walks must enter and
+    leave again; ``kind``: the row the report counts it under; ``seed``: the world's seed."""
 
     id: str
     world: str
@@ -71,20 +76,29 @@ class AgentTask:
     near: Mapping[str, str] | None = None
     stop: str | None = None
     never: tuple[str, ...] = field(default_factory=tuple)
+    goals: tuple[Mapping[str, Any], ...] = field(default_factory=tuple)
+    through: tuple[str, ...] = field(default_factory=tuple)
+    kind: str = "shipped"
+    seed: int = 0
 
     @staticmethod
     def from_dict(d: Mapping[str, Any]) -> AgentTask:
-        known = {"id", "world", "instruction", "skills", "posture", "near", "stop", "never"}
+        known = {"id", "world", "instruction", "skills", "posture", "near", "stop", "never", "goals", "through",
+                 "kind", "seed"}
         if not {"id", "world", "instruction"} <= set(d) or set(d) - known:
             raise ConfigError(f"agent task needs id, world, instruction (allowed keys {sorted(known)}): {dict(d)}")
+        goals = tuple(d.get("goals", ()))
+        if any(not isinstance(g, Mapping) or "category" not in g for g in goals):
+            raise ConfigError(f"agent task {d['id']}: every goal needs a category: {goals}")
         return AgentTask(str(d["id"]), str(d["world"]), str(d["instruction"]), tuple(d.get("skills", ())),
-                         d.get("posture"), d.get("near"), d.get("stop"), tuple(d.get("never", ())))
+                         d.get("posture"), d.get("near"), d.get("stop"), tuple(d.get("never", ())), goals,
+                         tuple(d.get("through", ())), str(d.get("kind", "shipped")), int(d.get("seed", 0)))
 
 
 def example_task() -> AgentTask:
     return AgentTask("example", "bed_grass_clothes", EXAMPLE,
                      ("squat_down", "stand_up", "greet", "navigate_to", "sit_down"), "sitting",
-                     {"category": "clothes", "colour": "blue"})
+                     {"category": "clothes", "colour": "blue"}, kind="example")
 
 
 def load_tasks(path: str | Path | None = None) -> list[AgentTask]:
@@ -108,6 +122,49 @@ def distance_to(world: World, near: Mapping[str, str], xy: np.ndarray) -> float:
     return min(d)
 
 
+def nav_goal(spec: Mapping[str, Any]) -> NavGoal:
+    """A task's goal spec as the navigator's goal (the same meaning of ordinal and relation)."""
+    attrs = {"colour": spec["colour"]} if spec.get("colour") else {}
+    return NavGoal(spec["category"], attrs, ordinal=spec.get("ordinal"), near=spec.get("near"))
+
+
+def walked_goals(task: AgentTask, report: AgentReport, world: World) -> list[str]:
+    """Problems with the walks against ``task.goals``: the k-th successful navigate_to must end within
+    the success radius of the instance the k-th goal means (ground truth from the world)."""
+    walks = [s.result.data for s in report.steps if s.call.name == "navigate_to" and s.result.ok]
+    if len(walks) != len(task.goals):
+        return [f"{len(walks)} successful walk(s), expected {len(task.goals)} (one per goal)"]
+    problems = []
+    for k, (spec, walk) in enumerate(zip(task.goals, walks), 1):
+        goal = nav_goal(spec)
+        start, end = np.asarray(walk["start_xy"], float), np.asarray(walk["end_xy"], float)
+        d = goal_distance_m(world, goal, end, start)
+        if d > SUCCESS_RADIUS_M:
+            problems.append(f"walk {k} ended {d:.2f} m from {goal.describe()}")
+    return problems
+
+
+def crossed(world: World, category: str, walks: list[Mapping[str, Any]]) -> tuple[bool, bool]:
+    """Ground truth: whether the walked trajectories entered a ``category`` instance from outside and
+    left it again."""
+    inside_any = []
+    for walk in walks:
+        track = np.asarray(walk.get("trajectory") or [], float).reshape(-1, 3)
+        if not len(track):
+            continue
+        inside = np.zeros(len(track), bool)
+        for inst in world.instances.values():
+            if inst.category == category:
+                inside |= inst.footprint.distance(track[:, 1:3]) <= 0.0
+        inside_any.append(inside)
+    if not inside_any:
+        return False, False
+    inside = np.concatenate(inside_any)
+    enter = np.flatnonzero(~inside[:-1] & inside[1:])
+    leave = np.flatnonzero(inside[:-1] & ~inside[1:])
+    return bool(enter.size), bool(enter.size and (leave > enter[0]).any())
+
+
 def judge(task: AgentTask, report: AgentReport, world: World, base_xy: np.ndarray,
           posture: str | None) -> tuple[bool, list[str]]:
     """Success and the reasons it failed (empty on success)."""
@@ -129,4 +186,12 @@ def judge(task: AgentTask, report: AgentReport, world: World, base_xy: np.ndarra
         d = distance_to(world, task.near, base_xy)
         if d > SUCCESS_RADIUS_M:
             problems.append(f"ended {d:.2f} m from the {task.near.get('colour', '')} {task.near['category']}")
+    if task.goals:
+        problems += walked_goals(task, report, world)
+    walks = [s.result.data for s in report.steps if s.call.name == "navigate_to"]
+    for category in task.through:
+        entered, left = crossed(world, category, walks)
+        if not (entered and left):
+            problems.append(f"the walk did not go through the {category} "
+                            f"({'entered but did not leave' if entered else 'never entered'})")
     return not problems, problems

@@ -24,6 +24,7 @@ from quadrupedgpt.bench.locomotion import evaluate
 from quadrupedgpt.estimation.senses import SensingConfig
 from quadrupedgpt.locomotion.episode import EpisodeConfig
 from quadrupedgpt.robot.go2 import FOOT_RADIUS_M, standing_pose
+from quadrupedgpt.robot.placement import STAND_HEIGHT_M, place_standing
 from quadrupedgpt.robot.sim import SimGo2, build_model
 from quadrupedgpt.robot.variants import VARIANTS
 
@@ -44,8 +45,8 @@ def models() -> list[str]:
 def standing_sinkage_mm(model_name: str) -> float:
     """Mean depth (mm) of the foot spheres' lowest points below flat ground after 1 s standing still."""
     sim = SimGo2(build_model(source=model_name, depth_camera=None))
-    q = standing_pose(0.3)
-    sim.reset(q=q, base_height_m=0.305)
+    place_standing(sim, 0.0, 0.0)
+    q = standing_pose(STAND_HEIGHT_M)
     for _ in range(200):
         s = sim.state()
         sim.apply_torques(60.0 * (q - s.q) - 2.0 * s.dq + s.joint_bias)

@@ -25,8 +25,8 @@ from quadrupedgpt.locomotion.controller import Controller, VelocityCommand
 from quadrupedgpt.locomotion.mpc_controller import MPCController, MPCControllerConfig
 from quadrupedgpt.locomotion.rewards import METRICS, step_metrics
 from quadrupedgpt.robot.dynamics import Dynamics, DynamicsRanges
-from quadrupedgpt.robot.go2 import HIP_OFFSETS, LEG_SIDE, standing_pose
 from quadrupedgpt.robot.health import unstable_reason
+from quadrupedgpt.robot.placement import place_standing
 from quadrupedgpt.robot.sim import CONTROL_DT_S, SimGo2, build_model
 from quadrupedgpt.terrain import Terrain, get_terrain
 
@@ -109,17 +109,9 @@ def make_sim(terrain: Terrain, seed: int, params: BehaviorParams, offset_m: floa
     dx, dy = rng.uniform(-offset_m, offset_m, 2)
     yaw = float(rng.uniform(-yaw_rad, yaw_rad))
     h = float(np.clip(params.body_height_m, 0.2, 0.34))
-    # each foot on the ground under it; the base h above the mean of those heights
-    c, s = np.cos(yaw), np.sin(yaw)
-    feet = np.column_stack([HIP_OFFSETS[:, 0], LEG_SIDE * params.stance_width_m / 2])
-    fx = dx + feet[:, 0] * c - feet[:, 1] * s
-    fy = dy + feet[:, 0] * s + feet[:, 1] * c
-    ground = np.asarray(terrain.height_at(fx, fy), dtype=float)
-    base_ground = float(ground.mean())
-    drop = np.clip(base_ground - ground, -0.08, 0.08)
     model = build_model(terrain, source=source, dynamics=None if dynamics.nominal else dynamics)
-    sim = SimGo2(model, start_pos=(dx, dy, base_ground), latency_steps=dynamics.latency_steps(CONTROL_DT_S))
-    sim.reset(q=standing_pose(h, params.stance_width_m, drop), base_height_m=h + 0.005, yaw_rad=yaw)
+    sim = SimGo2(model, latency_steps=dynamics.latency_steps(CONTROL_DT_S))
+    place_standing(sim, float(dx), float(dy), yaw, h, params.stance_width_m, ground=terrain.height_at)
     return sim
 
 

@@ -6,6 +6,7 @@ Images are drawn with north (map +y) up and east (map +x, the start heading) to 
 
 from __future__ import annotations
 
+import zlib
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -18,12 +19,29 @@ FREE = (215, 215, 215)
 OBSTACLE = (90, 90, 90)
 
 
-def category_colours(categories: Sequence[str]) -> dict[str, tuple[int, int, int]]:
-    """A distinct RGB colour per category (matplotlib's tab20), stable for a given category order."""
+#: a fixed colour per category the shipped worlds hold, so that every run draws a category alike
+FIXED_COLOURS: dict[str, tuple[int, int, int]] = {
+    "bed": (148, 103, 189), "mattress": (197, 176, 213), "grass": (44, 160, 44), "gravel": (140, 86, 75),
+    "stairs": (255, 127, 14), "slope": (255, 187, 120), "clothes": (31, 119, 180), "sofa": (214, 39, 40),
+    "table": (188, 189, 34), "chair": (219, 219, 141), "plant": (152, 223, 138), "cabinet": (196, 156, 148),
+    "ball": (227, 119, 194), "box": (247, 182, 210), "wall": (60, 60, 60), "door": (127, 127, 127),
+    "floor": (199, 199, 199), "person": (23, 190, 207),
+}
+
+
+def category_colour(name: str) -> tuple[int, int, int]:
+    """The RGB colour of ``name``: :data:`FIXED_COLOURS`, else one of matplotlib's tab20 chosen by a
+    checksum of the name (the same in every run and process)."""
+    if name in FIXED_COLOURS:
+        return FIXED_COLOURS[name]
     from matplotlib import colormaps
 
-    cmap = colormaps["tab20"]
-    return {c: tuple(int(255 * v) for v in cmap(i % 20)[:3]) for i, c in enumerate(categories)}
+    return tuple(int(255 * v) for v in colormaps["tab20"](zlib.crc32(name.encode()) % 20)[:3])
+
+
+def category_colours(categories: Sequence[str]) -> dict[str, tuple[int, int, int]]:
+    """The colour of each category (:func:`category_colour`): fixed per name, whatever the order."""
+    return {c: category_colour(c) for c in categories}
 
 
 def semantic_rgb(instance_map: InstanceMap, min_obstacle_voxels: int = 1) -> np.ndarray:

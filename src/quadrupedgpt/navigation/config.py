@@ -46,6 +46,8 @@ class NavConfig:
     navigator: NavigatorConfig = field(default_factory=lambda: NavigatorConfig(success_radius_m=0.4,
                                                                                goal_radius_m=0.37))
     map_margin_m: float = 1.0
+    scan_wz_rps: float = 1.0        # the look-around turn before giving up (rad/s)
+    scan_spacing_m: float = 1.0
     edge_margin_m: float = 0.25
 
     def __post_init__(self) -> None:
@@ -54,5 +56,8 @@ class NavConfig:
                               f"{self.command_hz}")
         if self.settle_s < 0 or self.feet_down_s < 0:
             raise ConfigError(f"settle_s and feet_down_s must be >= 0, got {self.settle_s}, {self.feet_down_s}")
+        if self.scan_wz_rps <= 0 or self.scan_spacing_m < 0:
+            raise ConfigError(f"need scan_wz_rps > 0 and scan_spacing_m >= 0, got {self.scan_wz_rps}, "
+                              f"{self.scan_spacing_m}")
         if self.timeout_s <= 0 or self.plan_every < 1 or self.max_recoveries < 0:
             raise ConfigError("timeout_s must be > 0, plan_every >= 1 and max_recoveries >= 0")

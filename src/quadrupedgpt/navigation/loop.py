@@ -7,20 +7,24 @@ command, the terrain category just ahead of the robot on the map picks the behav
 (blended, see :mod:`.gaits`) and the :class:`Monitor` samples; the MPC controller runs at the physics
 rate through :meth:`SimSkillRunner.drive`, which also stops on a fall.
 
-Endings (:class:`Ending`): ``reached`` (the navigator is within ``success_radius_m`` of the goal
-instance), ``timeout``, ``fell`` (a fall after ``max_recoveries`` stand_up attempts), ``no_reachable_goal``
-(the goal is not in memory, or walled in by cost-1 cells, and no reachable frontier is left),
-``camera_lost`` (the camera or the segmenter stopped delivering: a PerceptionError or RenderError) and
-``unstable`` (the simulation stopped being trustworthy, see :mod:`quadrupedgpt.robot.health`).
+Endings: :class:`~.endings.Ending`. The map may be the run's (``mapper``: the walks before this one
+built it) and ``on_event(kind, **fields)`` hears every change of the navigator's status, every gait
+switch and every stand_up inside the walk (the agent writes them to its trace).
+A walk that finds nothing left to explore first turns in place once to look around (the head camera
+sees 58 degrees) and gives up only after a full turn.
+A task that goes ``through`` categories walks via a point inside each (:mod:`.through`) and ends
+``through_not_done`` when one cannot be walked.
 A terrain must be seen ahead for ``switch_dwell_s`` before the gait switches (no flapping at edges).
+Before giving up (``not_found``, ``no_reachable_goal``) the robot turns once in place where it stands
+(``scan_wz_rps``; at most once within ``scan_spacing_m``): the head camera sees less than a quarter turn.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import enum
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -33,27 +37,29 @@ from quadrupedgpt.mapping.geometry import Pose2D
 from quadrupedgpt.mapping.mapper import Mapper
 from quadrupedgpt.navigation.config import NavConfig
 from quadrupedgpt.navigation.edges import EdgeMarginMap
-from quadrupedgpt.navigation.gaits import GaitBlender, GaitSource, benchmark_terrain, rise_ahead
+from quadrupedgpt.navigation.endings import Ending
+from quadrupedgpt.navigation.gaits import (
+    MAX_STEP_M,
+    SPEED_CAP,
+    STEP_BEHIND_M,
+    STEP_LOOKAHEAD_M,
+    GaitBlender,
+    GaitSource,
+    benchmark_terrain,
+    rise_ahead,
+)
 from quadrupedgpt.navigation.heightmap import HeightMap
 from quadrupedgpt.navigation.monitor import Monitor, fall_reason
 from quadrupedgpt.navigation.task import NavTask
+from quadrupedgpt.navigation.through import ThroughPlanner, map_shares
 from quadrupedgpt.perception.camera import Camera, camera_mount
 from quadrupedgpt.planning.follow import velocity_command
-from quadrupedgpt.planning.navigator import NavGoal, Navigator, NavStatus, NavStep
+from quadrupedgpt.planning.navigator import NavGoal, Navigator, NavStatus, NavStep, seen_instead
 from quadrupedgpt.render import RenderError
 from quadrupedgpt.robot.base import RobotState
 from quadrupedgpt.skills.sim_runner import SimSkillRunner
 
 _TERRAIN_PRIORITY = ("stairs", "slope", "bed", "mattress", "gravel", "grass")
-
-
-class Ending(str, enum.Enum):
-    REACHED = "reached"
-    TIMEOUT = "timeout"
-    FELL = "fell"
-    NO_REACHABLE_GOAL = "no_reachable_goal"
-    CAMERA_LOST = "camera_lost"
-    UNSTABLE = "unstable"
 
 
 @dataclass
@@ -79,7 +85,8 @@ class NavigationLoop:
 
     def __init__(self, runner: SimSkillRunner, camera: Camera, segmenter, heights: HeightMap, task: NavTask,
                  gaits: GaitSource, monitor: Monitor, config: NavConfig = NavConfig(),
-                 map_size_cells: int = 400) -> None:
+                 map_size_cells: int = 400, mapper: Mapper | None = None,
+                 on_event: Callable[..., None] | None = None) -> None:
         self.runner, self.sim, self.camera, self.segmenter = runner, runner.sim, camera, segmenter
         self.heights, self.task, self.gaits, self.monitor, self.cfg = heights, task, gaits, monitor, config
         self.senses = runner.senses
@@ -88,24 +95,31 @@ class NavigationLoop:
         self.ground = self.senses.ground_height if self.senses is not None else heights
         self._mount = camera_mount(self.sim, camera.camera_id)
         state = runner.sensed()
-        self.mapper = Mapper.at_start(self._pose(state), size_cells=map_size_cells)
+        # the run's one map (a walk before this one left it), else a new one centred where the robot stands
+        self.mapper = mapper if mapper is not None else Mapper.at_start(self._pose(state), size_cells=map_size_cells)
+        self._emit = on_event if on_event is not None else (lambda kind, **fields: None)
         planning_map = EdgeMarginMap(self.mapper.map, config.edge_margin_m)
         self.nav = Navigator(planning_map, self.mapper.memory, config.navigator)
-        self.nav.set_goal(task.goal)
+        self.nav.set_goal(task.goal, start_xy=state.base_pos[:2])
         self.explorer = Navigator(planning_map, self.mapper.memory, config.navigator)
         self.explorer.set_goal(NavGoal("__nothing_to_find__"))
+        self.through = ThroughPlanner(task.through, planning_map, self.mapper.memory, config.navigator)
         self.ctrl = MPCController(ground_height=self.ground, joint_damping=self.sim.joint_damping,
                                   speed_limit=self.senses.speed_limit if self.senses is not None else None)
         self.terrain, self._candidate, self._seen_for = "flat", "flat", 0.0
         self.blender = GaitBlender(gaits.params_for("flat"), config.blend_s)
         self.switches: list[tuple[float, str]] = [(round(state.time_s, 2), "flat")]
         self.ctrl.reset(state, self.blender.current)
+        self._floor_z = self._ground_at(state.base_pos[0], state.base_pos[1])   # what "raised" is above
         self.cmd = np.zeros(3)
         self.waypoint: np.ndarray | None = None
+        self.walked: list[tuple[float, float]] = []     # the estimated base positions at the command rate
         self.names = [c for c in task.categories if c != "floor"]
         attrs = " ".join(task.goal.attributes.values())
         self._goal_query = f"{attrs} {task.goal.category}" if attrs else ""
         self._k = 0
+        # a look-around turn: until when (sim s), where it started, where whole turns were made
+        self._scan_until, self._scan_from, self._scans = -1.0, None, []
         self._substeps = max(1, round(1.0 / (config.command_hz * self.sim.control_dt_s)))
 
     @staticmethod
@@ -134,19 +148,39 @@ class NavigationLoop:
         dt, cfg = self._substeps * self.sim.control_dt_s, self.cfg
         pose = self._pose(state)
         want = np.array(velocity_command(pose, self.waypoint, cfg.follow))
+        if state.time_s < self._scan_until:
+            want = np.array([0.0, 0.0, cfg.scan_wz_rps])
+        if self.terrain in SPEED_CAP:
+            vmax, wmax = SPEED_CAP[self.terrain]
+            want = np.clip(want, [-vmax, -vmax, -wmax], [vmax, vmax, wmax])
         lim = np.array([cfg.accel_mps2, cfg.accel_mps2, cfg.yaw_accel_rps2]) * dt
         self.cmd = self.cmd + np.clip(want - self.cmd, -lim, lim)
         category = self._category_ahead(pose)
-        rise = rise_ahead(self.ground, pose.x, pose.y, pose.yaw) if self.ground is not None else 0.0
-        terrain = benchmark_terrain(category, rise)
+        rise = step = 0.0
+        if self.ground is not None:
+            rise = rise_ahead(self.ground, pose.x, pose.y, pose.yaw)
+            far = rise_ahead(self.ground, pose.x, pose.y, pose.yaw, STEP_LOOKAHEAD_M)
+            # the step just left behind counts until the hind legs are down too (a gait and speed
+            # change while they step off the bed tipped the Go2 over)
+            back = rise_ahead(self.ground, pose.x, pose.y, pose.yaw + math.pi, STEP_BEHIND_M)
+            step = max((s for s in (rise, far, back) if abs(s) <= MAX_STEP_M), key=abs, default=rise)
+        terrain = benchmark_terrain(category, rise, self._ground_at(pose.x, pose.y) - self._floor_z, step)
         self._seen_for = self._seen_for + dt if terrain == self._candidate else 0.0
         self._candidate = terrain
         if terrain != self.terrain and self._seen_for >= cfg.switch_dwell_s:
             self.terrain = terrain
             self.blender.set_target(self.gaits.params_for(terrain))
             self.switches.append((round(state.time_s, 2), terrain))
+            self._emit("nav_gait", t=round(state.time_s, 2), terrain=terrain)
         self.blender.advance(dt)
-        self.monitor.sample(state, dt)
+        self.walked.append((pose.x, pose.y))          # the robot's own track (estimated)
+        self.monitor.sample(self.sim.state(), dt)     # the judge's track: the simulator's truth
+
+    def _ground_at(self, x: float, y: float) -> float:
+        if self.ground is None:
+            return 0.0
+        z = float(np.asarray(self.ground(np.array([x]), np.array([y])), float).reshape(-1)[0])
+        return z if math.isfinite(z) else 0.0
 
     def _category_ahead(self, pose: Pose2D) -> str:
         m = self.mapper.map
@@ -186,6 +220,9 @@ class NavigationLoop:
         self.mapper.update(frame, self._detections(frame), robot_pose=pose)
         if frame_index % self.cfg.plan_every:
             return None
+        via = self.through.step(pose, self.task.plan_costs, state.time_s)
+        if via is not None or self.through.failed:
+            return via
         step = self.nav.step(pose, self.task.plan_costs)
         if step.status is NavStatus.UNREACHABLE:
             explore = self.explorer.step(pose, self.task.plan_costs)
@@ -195,10 +232,37 @@ class NavigationLoop:
                            step.message + "; nothing reachable left to explore")
         return step
 
+    def _look_around(self) -> bool:
+        """Go on with (True) or start a turn in place; False when a whole one was made within
+        ``scan_spacing_m``: the navigators then drop the frontier they reached that is still frontier."""
+        t, xy = self.sim.time_s, self.runner.sensed().base_pos[:2].copy()
+        if t < self._scan_until:
+            return True
+        if self._scan_from is not None:                  # a whole turn ended
+            self._scans.append(self._scan_from)
+            self._scan_from = None
+        if any(np.hypot(*(xy - p)) < self.cfg.scan_spacing_m for p in self._scans):
+            self.nav.looked_around()
+            self.explorer.looked_around()
+            return False
+        self._scan_from = xy
+        self._scan_until = t + 1.1 * 2 * math.pi / self.cfg.scan_wz_rps
+        return True
+
+    def _given_up(self, step: NavStep) -> tuple[Ending, str]:
+        if step.status is NavStatus.EXHAUSTED:
+            return Ending.NOT_FOUND, f"{step.message}; {seen_instead(self.mapper.memory, self.task.goal)}"
+        return Ending.NO_REACHABLE_GOAL, step.message
+
+    def through_shares(self) -> dict[str, float]:
+        """The share of the walked path on each ``through`` category, by the robot's own map."""
+        track = np.asarray(self.walked, float).reshape(-1, 2)
+        return map_shares(self.mapper.map, self.task.through, track)
+
     def run(self) -> NavOutcome:
         t0_wall, cfg, sim = time.perf_counter(), self.cfg, self.sim
         t_end = sim.time_s + cfg.timeout_s
-        frames, recoveries, last = 0, 0, None
+        frames, recoveries, last, status = 0, 0, None, None
         ending, reason = Ending.TIMEOUT, f"goal not reached within {cfg.timeout_s:.0f} s"
         while sim.time_s < t_end:
             try:
@@ -207,14 +271,27 @@ class NavigationLoop:
                 ending, reason = Ending.CAMERA_LOST, f"no camera frame at t={sim.time_s:.2f} s: {exc}"
                 break
             frames += 1
+            if self.through.failed:
+                ending, reason = Ending.THROUGH_NOT_DONE, self.through.failed
+                break
             if step is not None:
                 last = step
+                if step.status is not status:     # the trace gets every change: exploring, to the goal, ...
+                    status = step.status
+                    self._emit("nav_status", t=round(sim.time_s, 2), status=status.value, message=step.message,
+                               goal_xy=None if step.goal_xy is None else [round(float(v), 2) for v in step.goal_xy])
                 if step.status is NavStatus.REACHED:
-                    ending, reason = Ending.REACHED, step.message
+                    why = self.through.check_at_goal(self.through_shares())
+                    ending, reason = (Ending.THROUGH_NOT_DONE, why) if why else (Ending.REACHED, step.message)
                     break
                 if step.status in (NavStatus.UNREACHABLE, NavStatus.EXHAUSTED):
-                    ending, reason = Ending.NO_REACHABLE_GOAL, step.message
-                    break
+                    if not self._look_around():
+                        ending, reason = self._given_up(step)
+                        break
+                elif step.waypoint_xy is None:               # only frontier just reached is left
+                    self._look_around()
+                else:                                        # new frontier: a turn stops there
+                    self._scan_until, self._scan_from = -1.0, None
                 self.waypoint = step.waypoint_xy
             log = self.runner.drive(self._compute, 1.0 / cfg.camera_hz)
             if log.unstable:
@@ -228,6 +305,8 @@ class NavigationLoop:
                     break
                 recoveries += 1
                 result = self.runner.run("stand_up")
+                self._emit("nav_recovery", t=round(sim.time_s, 2), why=fell, skill="stand_up", ok=result.ok,
+                           reason=result.reason)
                 if not result.ok:
                     ending, reason = Ending.FELL, f"fell ({fell}); stand_up failed: {result.reason}"
                     break

@@ -2,8 +2,11 @@
 path cost, collisions with walls and furniture, and falls.
 
 Ground truth comes from the world: the walkable instance under the base (the :class:`HeightMap`'s
-grid) and the contacts between robot geoms and the geoms of non-walkable instances. A *collision* is
-the start of a contact with an instance not touched in the previous sample.
+grid) and the contacts between robot geoms and the geoms of non-walkable instances (furniture, walls,
+objects). A *collision* is one event: the start of a contact with an instance not touched for the last
+``COLLISION_GAP_S`` (a leg brushing a sofa's side for a second, its contacts flickering from one physics
+step to the next, is one collision). Touching an obstacle is never a fall (see
+:meth:`quadrupedgpt.robot.sim.SimGo2.set_obstacles`).
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ from quadrupedgpt.robot.sim import SimGo2
 from quadrupedgpt.world.build import LabelTable
 
 HAZARD_COST = 0.5
+COLLISION_GAP_S = 0.5
 
 
 @dataclass
@@ -31,14 +35,23 @@ class EpisodeTrack:
     forbidden_time_s: float = 0.0
     collisions: int = 0
     falls: int = 0
+    collision_events: list[tuple[float, str]] = field(default_factory=list)   # (time s, category touched)
     terrain_time_s: dict[str, float] = field(default_factory=dict)
-    trajectory: list[tuple[float, float, float]] = field(default_factory=list)
+    trajectory: list[tuple[float, float, float]] = field(default_factory=list)   # (t, x, y), the simulator's
 
     def summary(self) -> dict:
         return {"path_length_m": round(self.path_length_m, 3), "path_cost": round(self.path_cost, 3),
                 "hazard_time_s": round(self.hazard_time_s, 2), "forbidden_time_s": round(self.forbidden_time_s, 2),
-                "collisions": self.collisions, "falls": self.falls,
+                "collisions": self.collisions, "collided_with": self.collided_with(), "falls": self.falls,
                 "terrain_time_s": {k: round(v, 2) for k, v in sorted(self.terrain_time_s.items())}}
+
+
+    def collided_with(self) -> dict[str, int]:
+        """Collisions per category touched."""
+        out: dict[str, int] = {}
+        for _, cat in self.collision_events:
+            out[cat] = out.get(cat, 0) + 1
+        return dict(sorted(out.items()))
 
 
 class Monitor:
@@ -53,7 +66,7 @@ class Monitor:
                                       labels.geom_uid)
         self._robot = np.zeros(sim.model.ngeom, bool)
         self._robot[np.isin(sim.model.geom_bodyid, np.arange(sim.base_id, sim.model.nbody))] = True
-        self._touching: set[int] = set()
+        self._last_touch: dict[int, float] = {}     # obstacle uid -> last time touched (s)
         self.track = EpisodeTrack()
         self._last: np.ndarray | None = None
 
@@ -62,6 +75,7 @@ class Monitor:
         return self.labels.labels.get(uid, ("floor",))[0] if uid else "floor"
 
     def sample(self, state: RobotState, dt_s: float) -> None:
+        """Measure ``state``: the simulator's (``sim.state()``), never the robot's estimate."""
         x, y = float(state.base_pos[0]), float(state.base_pos[1])
         tr = self.track
         tr.trajectory.append((round(float(state.time_s), 3), round(x, 3), round(y, 3)))
@@ -78,9 +92,13 @@ class Monitor:
             tr.path_length_m += ds
             tr.path_cost += cost * ds
         self._last = xy
-        touching = self._contacts()
-        tr.collisions += len(touching - self._touching)
-        self._touching = touching
+        t = float(state.time_s)
+        for uid in sorted(self._contacts()):
+            last = self._last_touch.get(uid)
+            if last is None or t - last > COLLISION_GAP_S:
+                tr.collisions += 1
+                tr.collision_events.append((round(t, 2), self.labels.labels.get(uid, ("obstacle",))[0]))
+            self._last_touch[uid] = t
 
     def _contacts(self) -> set[int]:
         d, out = self.sim.data, set()

@@ -17,6 +17,7 @@ import numpy as np
 from quadrupedgpt.errors import ConfigError, PerceptionError
 from quadrupedgpt.perception.camera_pose import OPTICAL_TO_MUJOCO, check_pose
 from quadrupedgpt.perception.frame import CameraIntrinsics, RGBDFrame
+from quadrupedgpt.render import RenderError
 from quadrupedgpt.robot.camera_model import DepthModel
 from quadrupedgpt.world.build import FREE_CAMERA, LabelTable
 
@@ -81,16 +82,30 @@ class Camera:
         r.disable_depth_rendering()
         seg_ids, labels = None, {}
         if self.labels is not None:
-            r.enable_segmentation_rendering()
-            r.update_scene(data, camera=cid)
-            seg = r.render()
-            r.disable_segmentation_rendering()
+            seg = self._segmentation(r, data, cid)
             is_geom = (seg[..., 1] == mujoco.mjtObj.mjOBJ_GEOM) & (seg[..., 0] >= 0)
             seg_ids = np.where(is_geom, self.labels.geom_uid[np.clip(seg[..., 0], 0, None)], 0).astype(np.int32)
             labels = {int(u): self.labels.labels[int(u)] for u in np.unique(seg_ids) if u in self.labels.labels}
         depth = self.depth_model.apply(z, self._rng)
         t = float(data.time) if time_s is None else float(time_s)
         return RGBDFrame(rgb, depth, self.intrinsics, pose, t, seg_ids, labels)
+
+    @staticmethod
+    def _segmentation(r, data, cid: int, tries: int = 2) -> np.ndarray:
+        """The (H, W, 2) segmentation image (object id, type). MuJoCo's renderer maps the GL read-back
+        through a table and, seldom, under load, reads back an id past its end (IndexError): the frame
+        is rendered again, and a second failure is a :class:`RenderError` (the walk ends camera_lost)."""
+        for attempt in range(tries):
+            r.enable_segmentation_rendering()
+            try:
+                r.update_scene(data, camera=cid)
+                return r.render()
+            except IndexError as exc:
+                if attempt == tries - 1:
+                    raise RenderError(f"the segmentation render returned ids outside the scene ({exc})") from None
+            finally:
+                r.disable_segmentation_rendering()
+        raise AssertionError("unreachable")
 
     def close(self) -> None:
         if self._renderer is not None:

@@ -10,7 +10,11 @@ Cost of a cell, before inflation:
   ``unknown_cost`` where unexplored (optimistic by default, as in GOAT).
 
 Cost 1 means impassable. Every cell whose centre lies within ``robot_radius_m`` of an impassable cell's
-centre becomes impassable too, so the planner can treat the robot as a point.
+centre becomes impassable too, so the planner can treat the robot as a point: 0.3 m covers the Go2's
+half-width with its legs (0.19 m) plus tracking error. The body is 0.70 m long, though, and sweeps a
+0.40 m radius when it turns, so cells up to ``clearance_m`` from an impassable cell cost at least a
+ramp falling from ``clearance_cost`` (at ``robot_radius_m``) to 0: paths keep the body off furniture and
+walls where there is room, and still pass an opening wider than ``2 * robot_radius_m``.
 """
 
 from __future__ import annotations
@@ -35,6 +39,8 @@ class CostConfig:
     """Costs in [0, 1]; radius in m; ``min_obstacle_voxels``: evidence needed for a geometric obstacle."""
 
     robot_radius_m: float = 0.3
+    clearance_m: float = 0.45
+    clearance_cost: float = 0.5
     free_cost: float = 0.0
     unknown_cost: float | None = None  # None: same as free_cost
     min_obstacle_voxels: int = 1
@@ -47,6 +53,9 @@ class CostConfig:
                 raise ConfigError(f"{name} must be in [0, 1), got {v!r}")
         if not (self.robot_radius_m >= 0 and math.isfinite(self.robot_radius_m)):
             raise ConfigError(f"robot_radius_m must be >= 0, got {self.robot_radius_m!r}")
+        if not (0.0 <= self.clearance_cost < 1.0) or not self.clearance_m >= 0:
+            raise ConfigError(f"need 0 <= clearance_cost < 1 and clearance_m >= 0, got {self.clearance_cost!r}, "
+                              f"{self.clearance_m!r}")
 
 
 @dataclass(frozen=True)
@@ -81,12 +90,17 @@ def check_costs(costs: Mapping[str, float] | None) -> dict[str, float]:
     return out
 
 
-def inflate(cost: np.ndarray, radius_cells: float) -> tuple[np.ndarray, np.ndarray]:
-    """Return (inflated cost, obstacles): cells within ``radius_cells`` of a cost-1 cell set to 1."""
+def inflate(cost: np.ndarray, radius_cells: float, clearance_cells: float = 0.0,
+            clearance_cost: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Return (inflated cost, obstacles): cells within ``radius_cells`` of a cost-1 cell set to 1, and
+    cells out to ``clearance_cells`` raised to a ramp from ``clearance_cost`` down to 0."""
     obstacles = cost >= 1.0
     out = cost.copy()
     if radius_cells > 0 and obstacles.any() and not obstacles.all():
         dist = ndimage.distance_transform_edt(~obstacles)
+        if clearance_cells > radius_cells and clearance_cost > 0:
+            ramp = clearance_cost * np.clip((clearance_cells - dist) / (clearance_cells - radius_cells), 0.0, 1.0)
+            out = np.maximum(out, ramp)
         out[dist <= radius_cells] = 1.0
     return out, obstacles
 
@@ -120,5 +134,7 @@ def build_cost_map(instance_map: InstanceMap, costs: Mapping[str, float] | None 
     unused = tuple(sorted(set(table) - set(instance_map.categories)))
     if unused:
         log.debug("cost table names not on the map (ignored): %s", ", ".join(unused))
-    inflated, obstacles = inflate(cost, config.robot_radius_m / instance_map.geometry.cell_size_m)
+    cell = instance_map.geometry.cell_size_m
+    inflated, obstacles = inflate(cost, config.robot_radius_m / cell, config.clearance_m / cell,
+                                  config.clearance_cost)
     return CostMap(inflated, obstacles, instance_map.geometry, unused)

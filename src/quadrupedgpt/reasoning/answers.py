@@ -109,11 +109,13 @@ class CostsAnswer(Answer):
 
 
 class GoalAnswer(Answer):
-    """A navigation target: a category plus attributes (colour, ordinal: 1 first, -1 last)."""
+    """A navigation target: a category plus attributes (colour; ordinal: 1 first, -1 last, counted by
+    distance from the robot; near: a reference category the target is nearest to)."""
 
     category: Name
     color: Name | None = None
     ordinal: Ordinal | None = None
+    near: Name | None = None
     attributes: list[Name] = Field(default_factory=list, max_length=10)
 
 
@@ -145,7 +147,7 @@ def _arg_type(kind: str) -> Any:
 def skill_call_answer(name: str) -> type[Answer]:
     """The answer model of one call of skill ``name``: its name as a constant and its own arguments
     (from the skill registry's ArgSpecs; no other argument allowed)."""
-    from quadrupedgpt.skills.registry import SKILLS   # local: the registry imports the reasoning models
+    from quadrupedgpt.skills.registry import SKILLS  # local: the registry imports the reasoning models
 
     spec = SKILLS[name]
     fields = {a.name: (_arg_type(a.kind), ... if a.required else None) for a in spec.args}

@@ -5,6 +5,7 @@ Numeric behaviour values and levels come from :mod:`quadrupedgpt.behavior` (the 
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
@@ -101,6 +102,18 @@ class CategoryCost(BaseModel):
     reason: str = Field(default="", max_length=300)
 
 
+#: with caution asked for, a category at least this costly is not walked at all
+CHALLENGING_COST = 0.3
+
+
+def cautious_cost(cost: float) -> float:
+    """A traversal cost when the user asks for caution ("safely", "carefully"): challenging ground
+    (cost >= :data:`CHALLENGING_COST`) becomes 1, milder ground (0 < cost) doubles."""
+    if cost >= CHALLENGING_COST:
+        return 1.0
+    return min(1.0, 2.0 * cost) if cost > 0 else cost
+
+
 class CostAssignment(BaseModel):
     """Costs for every category asked about."""
 
@@ -112,17 +125,61 @@ class CostAssignment(BaseModel):
 
 
 class Goal(BaseModel):
-    """A navigation target: a category plus attributes (colour, ordinal such as "the second").
+    """A navigation target: a category plus attributes (colour, ordinal, a nearby reference).
 
-    Strict types; category, colour and attributes are plain names (:func:`~.answers.clean_name`)."""
+    - ``category``: what to reach ("clothes", "chair").
+    - ``color``: its colour, or None.
+    - ``ordinal``: which of the matching instances: they are counted by their distance from the robot
+      where the walk starts, nearest first; 1 = the first (nearest), 2 = the second, ..., -1 = the
+      last (farthest). None: any instance (the navigation side picks). "The second red chair" counts
+      only the red chairs.
+    - ``near``: a reference category the target is by ("the clothes nearest the bed", "the ball
+      closest to the sofa", "the chair next to the table"): of the matching instances, the one
+      nearest to an instance of ``near`` on the map. With an ordinal too, the ordinal counts the
+      matching instances by their distance from the nearest ``near`` instance instead ("the second
+      clothes nearest the bed").
+    - ``attributes``: other words (sizes, other relations such as "behind door"), plain names.
+    - ``phrase``: the words the goal was read from (for messages only).
 
-    model_config = ConfigDict(strict=True)
+    Strict types, no other keys; category, colour, near and attributes are plain names
+    (:func:`~.answers.clean_name`)."""
+
+    model_config = ConfigDict(strict=True, extra="forbid")
 
     category: Name
     color: Name | None = None
-    ordinal: Ordinal | None = None                       # 1 = first, 2 = second, -1 = last
+    ordinal: Ordinal | None = None                       # 1 = first (nearest the robot), 2 = second, -1 = last
+    near: Name | None = None                             # reference category: the one nearest a <near>
     attributes: list[Name] = Field(default_factory=list, max_length=10)
     phrase: str = Field(default="", max_length=120)
+
+
+_ORDINAL_WORDS = {1: "first", 2: "second", 3: "third", 4: "fourth", 5: "fifth", 6: "sixth", -1: "last"}
+
+
+def goal_text(goal: Mapping[str, Any] | None) -> str:
+    """A goal (as in a navigate_to's arguments) in a few words: ``big red clothes #2 near bed``
+    (``#-1`` is the last); ``none`` for no goal."""
+    if not goal:
+        return "none"
+    words = list(goal.get("attributes") or []) + [goal.get("color"), goal.get("category")]
+    if goal.get("ordinal"):
+        words.append(f"#{goal['ordinal']}")
+    if goal.get("near"):
+        words.append(f"near {goal['near']}")
+    return " ".join(str(w) for w in words if w)
+
+
+def goal_words(goal: Mapping[str, Any]) -> str:
+    """A goal as an English noun phrase that the offline reader reads back to the same goal:
+    ``the second big red clothes nearest the bed``."""
+    ordinal = goal.get("ordinal")
+    words = ["the", _ORDINAL_WORDS.get(ordinal) or (f"{ordinal}th" if ordinal else None),
+             *[a for a in goal.get("attributes") or [] if " " not in a], goal.get("color"), goal.get("category")]
+    words += [a for a in goal.get("attributes") or [] if " " in a]       # "behind door"
+    if goal.get("near"):
+        words += ["nearest the", goal["near"]]
+    return " ".join(str(w) for w in words if w)
 
 
 class NavigationTarget(BaseModel):

@@ -9,11 +9,10 @@ from __future__ import annotations
 
 import argparse
 import json
-from typing import Any
 
 from quadrupedgpt.outputs import check_text
 from quadrupedgpt.reasoning.cli_args import add_reasoner_arguments, reasoner_from_args
-from quadrupedgpt.reasoning.models import Plan
+from quadrupedgpt.reasoning.models import Plan, goal_text
 from quadrupedgpt.reasoning.planner import plan_instruction
 
 
@@ -21,14 +20,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("instruction", help='what to do, e.g. "sit down, then find the red ball"')
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     add_reasoner_arguments(parser)
-
-
-def _goal_text(goal: dict[str, Any] | None) -> str:
-    if not goal:
-        return "none"
-    words = [w for w in (goal.get("ordinal") and f"#{goal['ordinal']}", goal.get("color")) if w]
-    words += list(goal.get("attributes") or []) + [goal["category"]]
-    return " ".join(str(w) for w in words)
 
 
 def format_plan(plan: Plan) -> str:
@@ -40,7 +31,7 @@ def format_plan(plan: Plan) -> str:
         if call.name == "navigate_to":
             a = call.args
             lines.append(f"{i}. navigate_to({a['instruction']!r})")
-            lines.append(f"   goal: {_goal_text(a.get('goal'))}; through: {', '.join(a.get('through') or []) or '-'}"
+            lines.append(f"   goal: {goal_text(a.get('goal'))}; through: {', '.join(a.get('through') or []) or '-'}"
                          f"; avoid: {', '.join(a.get('avoid') or []) or '-'}"
                          + ("; cautious" if a.get("cautious") else ""))
         else:

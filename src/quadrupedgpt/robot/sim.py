@@ -129,7 +129,11 @@ class SimGo2:
         self._foot_slot = {int(g): i for i, g in enumerate(self.foot_geoms)}
         robot_bodies = set(range(self.base_id, m.nbody))
         self._robot_geom = np.isin(m.geom_bodyid, list(robot_bodies))
-        self._base_geoms = set(np.where(m.geom_bodyid == self.base_id)[0].tolist())
+        # the geoms whose touching the ground is a fall: the base's (hips, thighs and calves graze slopes
+        # and step edges while the robot walks upright; tilt and base height catch a fall onto them)
+        self._fall_geoms = m.geom_bodyid == self.base_id
+        # geoms that are obstacles (furniture, walls), not ground: touching them is a collision
+        self.obstacle_geoms = np.zeros(m.ngeom, bool)
         self.total_mass = float(m.body_subtreemass[self.base_id])
         self._force6 = np.zeros(6)
         self.start_pos = np.asarray(start_pos, dtype=float)
@@ -224,12 +228,34 @@ class SimGo2:
             out[slot] += sign * (c.frame.reshape(3, 3).T @ self._force6[:3])
         return out
 
+    def set_obstacles(self, geoms: np.ndarray) -> None:
+        """Mark geoms (a bool mask over the model's geoms) as obstacles (furniture, walls): the body
+        touching them is a collision, not a fall (:meth:`body_contact` ignores them)."""
+        mask = np.asarray(geoms, bool)
+        if mask.shape != (self.model.ngeom,):
+            raise RobotError(f"obstacle mask needs shape ({self.model.ngeom},), got {mask.shape}")
+        self.obstacle_geoms = mask & ~self._robot_geom
+
     def body_contact(self) -> bool:
-        """True when a base geom touches anything outside the robot (a fall in legged_gym terms)."""
+        """True when the base rests on the ground or terrain (anything outside the robot that is not an
+        obstacle, see :meth:`set_obstacles`) through a contact whose normal is nearer vertical than 60
+        degrees: a fall in legged_gym terms. Touching furniture or a wall, or the side of a raised
+        walkable thing (the bed's edge, a stair's riser), is a collision, not a fall."""
+        d = self.data
+        for k in range(d.ncon):
+            c = d.contact[k]
+            g1, g2 = int(c.geom1), int(c.geom2)
+            if ((self._fall_geoms[g1] and not self._robot_geom[g2] and not self.obstacle_geoms[g2]) or
+                    (self._fall_geoms[g2] and not self._robot_geom[g1] and not self.obstacle_geoms[g1])) \
+                    and abs(c.frame[2]) > 0.5:
+                return True
+        return False
+
+    def obstacle_contact(self) -> bool:
+        """True when any robot geom touches an obstacle (see :meth:`set_obstacles`)."""
         d = self.data
         for k in range(d.ncon):
             g1, g2 = int(d.contact[k].geom1), int(d.contact[k].geom2)
-            if (g1 in self._base_geoms and not self._robot_geom[g2]) or \
-               (g2 in self._base_geoms and not self._robot_geom[g1]):
+            if (self._robot_geom[g1] and self.obstacle_geoms[g2]) or (self._robot_geom[g2] and self.obstacle_geoms[g1]):
                 return True
         return False

@@ -20,10 +20,9 @@ import numpy as np
 from quadrupedgpt.errors import SkillError
 from quadrupedgpt.robot import go2
 from quadrupedgpt.robot.base import LEGS
+from quadrupedgpt.robot.placement import STANCE_WIDTH_M, STAND_HEIGHT_M
 
-STANCE_WIDTH_M = 2 * (0.0465 + go2.THIGH_OFFSET_M)
 FOOTPRINT = np.column_stack([go2.HIP_OFFSETS[:, 0], go2.LEG_SIDE * STANCE_WIDTH_M / 2, np.zeros(4)])
-STAND_HEIGHT_M = 0.30
 
 
 def rotation(roll: float, pitch: float) -> np.ndarray:

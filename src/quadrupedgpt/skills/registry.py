@@ -61,9 +61,14 @@ class ArgSpec:
         if self.kind == "goal":
             return {**base, "type": ["object", "null"], "properties": {
                 "category": {"type": "string"}, "color": {"type": ["string", "null"]},
-                "ordinal": {"type": ["integer", "null"]},
+                "ordinal": {"type": ["integer", "null"], "minimum": -1, "maximum": 20,
+                            "description": "which one, counted by distance from the robot: 1 the "
+                                           "nearest, 2 the second, -1 the last (farthest); 0 is not allowed"},
+                "near": {"type": ["string", "null"],
+                         "description": "a reference category: the target nearest to one "
+                                        "(the clothes nearest the bed: near = bed)"},
                 "attributes": {"type": "array", "items": {"type": "string"}}},
-                "required": ["category"]}
+                "required": ["category"], "additionalProperties": False}
         raise SkillError(f"unknown argument kind {self.kind!r}")
 
 
@@ -89,7 +94,7 @@ class SkillSpec:
 _NAV_ARGS = (
     ArgSpec("instruction", "string", "the navigation part of the user's words, e.g. "
             "'walk through the grass and find the blue clothes'", required=True),
-    ArgSpec("goal", "goal", "the target: a category plus attributes such as colour or ordinal"),
+    ArgSpec("goal", "goal", "the target: a category plus attributes such as colour, ordinal or near"),
     ArgSpec("through", "string_list", "categories the user asks to go through or walk on"),  # plain names
     ArgSpec("avoid", "string_list", "categories the user asks to avoid or bypass"),
     ArgSpec("cautious", "boolean", "true when the user asks to go safely or carefully"),

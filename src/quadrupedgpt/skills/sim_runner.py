@@ -3,7 +3,9 @@
 Every motion is physics: the runner steps MuJoCo with a :class:`~.motion.PostureController` that follows
 minimum-jerk joint trajectories between :mod:`~.poses` postures; nothing is ever written into the
 joint positions. While a motion runs the runner logs the body (:class:`MotionLog`) and stops early on a
-fall (tilt beyond ``fall_tilt_rad``, or the base touching the ground when it did not at the start). Between skills the controller
+fall (tilt beyond ``fall_tilt_rad``, or the base touching the ground when it did not at
+the start; touching furniture or a wall, marked with :meth:`SimGo2.set_obstacles`, is a collision, not a
+fall). Between skills the controller
 holds the last posture. Other controllers (the navigation layer's walking) drive the same ``sim``
 through :meth:`SimSkillRunner.drive`, after which the runner holds the joints where they ended.
 
@@ -28,10 +30,11 @@ from quadrupedgpt.robot.base import RobotState
 from quadrupedgpt.robot.command import MotorCommand
 from quadrupedgpt.robot.go2 import FOOT_RADIUS_M
 from quadrupedgpt.robot.health import unstable_reason
+from quadrupedgpt.robot.placement import place_standing
 from quadrupedgpt.robot.sim import SimGo2, build_model
 from quadrupedgpt.skills.measure import BodyMeasure, PostureThresholds, classify_posture
 from quadrupedgpt.skills.motion import JointTrajectory, PostureController, PostureGains
-from quadrupedgpt.skills.poses import STAND, STAND_HEIGHT_M, BodyPose, pose_joints
+from quadrupedgpt.skills.poses import BodyPose, pose_joints
 from quadrupedgpt.skills.registry import Posture, SkillCall
 from quadrupedgpt.skills.runner import Outcome, SkillResult, prepare
 from quadrupedgpt.skills.speech import SilentSpeaker, Speaker
@@ -88,7 +91,8 @@ class MotionLog:
 def standing_sim(terrain: Any = None) -> SimGo2:
     """A Go2 on flat ground (or ``terrain``'s start) in the skills' standing pose, feet on the ground."""
     sim = SimGo2(build_model(terrain))
-    sim.reset(q=pose_joints(STAND, sim.joint_ranges), base_height_m=STAND_HEIGHT_M + 0.003)
+    x, y = sim.start_pos[:2]
+    place_standing(sim, float(x), float(y))
     return sim
 
 
@@ -220,7 +224,7 @@ class SimSkillRunner:
             log.add(m, state.dq)
             touching = sim.body_contact() if falls else False
             if falls and (m.tilt_rad > cfg.fall_tilt_rad or (touching and not lying)):
-                log.fell = f"fell at t={m.time_s:.2f} s (tilt {m.tilt_rad:.2f} rad, base on the ground {touching})"
+                log.fell = f"fell at t={m.time_s:.2f} s (tilt {m.tilt_rad:.2f} rad, body on the ground {touching})"
                 break
             if compute is not None and (why := unstable_reason(sim.data, state)) is not None:
                 self.unstable = log.unstable = f"{why} at t={sim.time_s:.2f} s"   # another controller may

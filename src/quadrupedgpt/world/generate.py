@@ -4,7 +4,9 @@ One rectangular room of 6-10 m x 5-8 m; 0-2 flat terrain patches (grass, gravel,
 carpet); 5-9 objects of random categories, colours and yaws. Things are placed by rejection sampling
 on their bounding circles (radius r = hypot(L, W) / 2): every pair keeps ``gap_m`` between circles,
 everything keeps ``wall_gap_m`` from the walls, so no two instances touch. A thing that finds no
-spot in ``max_tries`` draws is left out (the room is full), so a world may hold fewer objects.
+spot in ``max_tries`` draws is left out (the room is full), so a world may hold fewer objects. The
+robot starts on free floor (marker ``start``, drawn from a stream of its own: the layout of a seed
+does not depend on it), turned at random.
 """
 
 from __future__ import annotations
@@ -22,6 +24,9 @@ _COLOURS = {
     "cabinet": ("white", "brown", "grey"), "ball": ("red", "blue", "yellow", "green", "orange"),
 }
 _PATCHES = ("grass", "gravel", "mattress", "floor")
+
+
+ROBOT_RADIUS_M = 0.45      # the standing Go2's footprint (0.70 m x 0.38 m) as a circle, rounded up
 
 
 def _circle(size: tuple[float, float, float]) -> float:
@@ -69,5 +74,15 @@ def generated_world(seed: int, n_objects: tuple[int, int] = (5, 9), n_patches: t
         objects.append(ObjectSpec(cat, (float(xy[0]), float(xy[1])), yaw=float(rng.uniform(0, np.pi)),
                                   size=size, colour=str(rng.choice(_COLOURS[cat]))))
     room = RoomSpec((0.0, 0.0), (float(hi[0]), float(hi[1])))
+    # the robot's start: a free spot of its own stream, so that the layout of a seed does not depend on it
+    rng = np.random.default_rng([seed, 1])
+    start = None
+    for _ in range(max_tries):
+        xy = rng.uniform(lo + ROBOT_RADIUS_M + 0.1, hi - ROBOT_RADIUS_M - 0.1)
+        if all(np.linalg.norm(xy - c) >= r + ROBOT_RADIUS_M + 0.15 for c, r in placed):
+            start = np.round(xy, 3)
+            break
+    yaw = float(rng.uniform(-np.pi, np.pi))
+    markers = {"start": (float(start[0]), float(start[1]), round(yaw, 3))} if start is not None else {}
     return WorldSpec(f"generated_{seed}", rooms=(room,), patches=tuple(patches), objects=tuple(objects),
-                     seed=seed)
+                     markers=markers, seed=seed)

@@ -16,12 +16,18 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from quadrupedgpt.reasoning.models import CategoryCost, CostAssignment, NavigationTarget
+from quadrupedgpt.reasoning.models import (
+    CHALLENGING_COST,
+    CategoryCost,
+    CostAssignment,
+    NavigationTarget,
+    cautious_cost,
+)
 from quadrupedgpt.reasoning.offline.embedding import CategoryMatcher
 from quadrupedgpt.reasoning.offline.lexicon import Entry, canonical, entries, normalise
 
 UNKNOWN_COST = 1.0
-CHALLENGING = 0.3
+CHALLENGING = CHALLENGING_COST
 
 
 def _lookup(name: str, matcher: CategoryMatcher) -> tuple[Entry | None, str]:
@@ -53,10 +59,9 @@ def category_cost(name: str, target: NavigationTarget, matcher: CategoryMatcher)
         return CategoryCost(category=label, cost=UNKNOWN_COST,
                             reason="unknown category: treated as an obstacle (conservative default)")
     cost, reason = entry.cost, entry.reason + note
-    if target.cautious and cost >= CHALLENGING:
-        cost, reason = 1.0, f"{reason}; the instruction asks for caution"
-    elif target.cautious and cost > 0:
-        cost, reason = min(1.0, 2 * cost), f"{reason}; cost doubled for caution"
+    if target.cautious and cost > 0:
+        cost, reason = cautious_cost(cost), (f"{reason}; the instruction asks for caution" if cost >= CHALLENGING
+                                             else f"{reason}; cost doubled for caution")
     return CategoryCost(category=label, cost=round(cost, 4), reason=reason)
 
 

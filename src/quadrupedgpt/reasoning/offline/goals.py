@@ -3,7 +3,9 @@
 Order of reading: avoid phrases first ("avoid X", "bypass X", "without stepping on X", "do not walk on
 X", "go around X"), then through phrases ("through X", "across X", "walk on X", "cross X"), then the
 goal ("find X", "go to X", "reach X", "look for X", finally a bare "to X"). Each phrase read is masked
-so that it is not read twice. Caution words ("safely", "carefully") set ``cautious``.
+so that it is not read twice. Caution words ("safely", "carefully") set ``cautious``. The goal's
+noun phrase gives category, colour, ordinal ("the second", "the last") and ``near`` ("the clothes
+nearest the bed"); a later "the one nearest the bed" or "the second one" refines the goal.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ from __future__ import annotations
 import re
 
 from quadrupedgpt.reasoning.models import Goal, NavigationTarget
-from quadrupedgpt.reasoning.offline.text import noun_list, noun_phrase, phrase_until_boundary
+from quadrupedgpt.reasoning.offline.text import noun_list, noun_phrase, phrase_until_boundary, reference
 
 _MOTION = r"(?:go|walk|run|move|head|come|get|navigate|travel|proceed|return|trot|step|climb)"
 AVOID = re.compile(
@@ -32,8 +34,16 @@ CAUTION = re.compile(r"\b(?:safe|safely|careful|carefully|cautious|cautiously|ge
 _DIRECTIONS = frozenset({"up", "down", "upstairs", "downstairs"})
 
 
-def _extract(pattern: re.Pattern[str], text: str, *, single: bool) -> tuple[list[str] | Goal | None, str]:
-    """Read every phrase after ``pattern`` (or the first, ``single``); return it and the masked text."""
+def _mask(text: str, start: int, end: int) -> str:
+    """``text`` with ``[start, end)`` blanked to a comma and spaces (offsets stay those of ``text``)."""
+    n = end - start
+    return text[:start] + (" ," + " " * (n - 2) if n >= 2 else " " * n) + text[end:]
+
+
+def _extract(pattern: re.Pattern[str], text: str, *, single: bool,
+             span: list[tuple[int, int]] | None = None) -> tuple[list[str] | Goal | None, str]:
+    """Read every phrase after ``pattern`` (or the first, ``single``, whose span in ``text`` goes into
+    ``span``); return it and the masked text (same length as ``text``)."""
     found: list[str] = []
     goal: Goal | None = None
     while True:
@@ -41,10 +51,12 @@ def _extract(pattern: re.Pattern[str], text: str, *, single: bool) -> tuple[list
         if m is None:
             break
         phrase, end = phrase_until_boundary(text, m.end())
-        text = text[:m.start()] + " , " + text[end:]
+        text = _mask(text, m.start(), max(end, m.end()))
         if single:
             goal = noun_phrase(phrase)
             if goal is not None:
+                if span is not None:
+                    span.append((m.end(), end))
                 break
             continue
         for name in noun_list(phrase):
@@ -58,15 +70,42 @@ def has_navigation(text: str) -> bool:
     return any(p.search(text) for p in (AVOID, THROUGH, GOAL, CAUTION))
 
 
+def _refine(goal: Goal, text: str) -> Goal:
+    """``goal`` with what a later "the one nearest the bed" / "the second one" in ``text`` adds."""
+    for piece in re.split(r"\s*,\s*", text):
+        ref = reference(piece)
+        if ref is None:
+            continue
+        ordinal, color, near, attributes = ref
+        goal = goal.model_copy(update={
+            "ordinal": ordinal if ordinal is not None else goal.ordinal,
+            "color": color or goal.color, "near": near or goal.near,
+            "attributes": list(dict.fromkeys(goal.attributes + attributes))})
+    return Goal.model_validate(goal.model_dump())
+
+
+def goal_span(text: str) -> tuple[int, int] | None:
+    """Where in the normalised ``text`` the goal's noun phrase is (as read by :func:`parse_navigation`)."""
+    span: list[tuple[int, int]] = []
+    _, rest = _extract(AVOID, text, single=False)
+    _, rest = _extract(THROUGH, rest, single=False)
+    goal, _ = _extract(GOAL, rest, single=True, span=span)
+    if goal is None:
+        _extract(BARE_GOAL, rest, single=True, span=span)
+    return span[0] if span else None
+
+
 def parse_navigation(text: str) -> NavigationTarget:
     """The target of a normalised navigation instruction (see the module docstring)."""
     cautious = bool(CAUTION.search(text))
     avoid, rest = _extract(AVOID, text, single=False)
     through, rest = _extract(THROUGH, rest, single=False)
-    goal, _ = _extract(GOAL, rest, single=True)
+    goal, masked = _extract(GOAL, rest, single=True)
     if goal is None:
-        goal, _ = _extract(BARE_GOAL, rest, single=True)
+        goal, masked = _extract(BARE_GOAL, rest, single=True)
     assert isinstance(avoid, list) and isinstance(through, list)
     through = [c for c in through if c not in avoid]  # avoiding wins: the safer reading
+    if isinstance(goal, Goal):
+        goal = _refine(goal, masked)
     return NavigationTarget(goal=goal if isinstance(goal, Goal) else None, through=through,
                             avoid=avoid, cautious=cautious)

@@ -26,8 +26,9 @@ _LEMMAS = {
     "fetching": "fetch", "touching": "touch", "ducking": "duck", "wiggling": "wiggle",
 }
 BOUNDARY = re.compile(
-    r"\s*(?:[,.;:!?]|\b(?:then|but|by|while|so|until|before|after|without|avoid|bypass|through|across|"
-    r"via|toward|towards|(?<!next )(?<!close )to|when|if|because|instead|rather|once|and then|and|or)\b)")
+    r"\s*(?:[,.;:!?]|\b(?:then|but|by(?!\s+(?:the|a|an|my|your|that|this|those|these)\b)|while|so|until|before|after|without|avoid|bypass|through|across|"
+    r"via|toward|towards|(?<!next )(?<!close )(?<!closest )(?<!nearest )(?<!near )to|when|if|because|"
+    r"instead|rather|once|safely|carefully|cautiously|gently|slowly|and then|and|or)\b)")
 VERB_START = re.compile(
     r"(?:find|go|walk|run|move|head|come|get|navigate|reach|approach|locate|look|search|avoid|bypass|"
     r"sit|stand|squat|greet|shake|lift|raise|give|say|speak|bark|stay|keep|cross|step|wave|return|"
@@ -84,22 +85,34 @@ def phrase_until_boundary(text: str, start: int, stop_at_and: bool = False) -> t
         return text[start:m.start()].strip(), m.start()
 
 
-_REL = re.compile(r"\s+\b(next to|near|beside|behind|under|on top of|on|in front of|by|in|at|with|from|"
-                  r"close to|inside|outside)\b\s+")
+_REL = re.compile(r"\s+\b(nearest to|nearest|closest to|closest|nearer to|next to|near to|near|beside|by|close to|"
+                  r"behind|under|on top of|on|in front of|in|at|with|from|inside|outside)\b\s+")
+#: the relations that make ``Goal.near`` (the rest stay attributes such as "behind door")
+NEAR_RELATIONS = frozenset({"nearest to", "nearest", "closest to", "closest", "nearer to", "next to",
+                            "near to", "near", "beside", "by", "close to"})
+#: "the one nearest the bed", "the second one", "the red one by the sofa": a goal told again
+ONE_REFERENCE = re.compile(r"^(?:the |that |this )?(?:(\w+) )?(?:(\w+) )?one\b(?:\s+(?:that is|which is|that's))?"
+                           r"(?:\s+(.+))?$")
 _WORD = re.compile(r"[^\W_][\w'\-]*")
 _NUM_ORDINAL = re.compile(r"(\d{1,2})(?:st|nd|rd|th)")
+_COLOR_WORDS = "|".join(sorted(COLORS, key=len, reverse=True))
+_COLOR_LIST = re.compile(rf"\b({_COLOR_WORDS})\s+(?:and|or)\s+(?=(?:{_COLOR_WORDS})\b)")
 
 
 def noun_phrase(phrase: str) -> Goal | None:
     """Read ``the second big blue chair next to the table`` as a :class:`Goal`; None for pronouns
     or text that is not a plain noun phrase."""
-    phrase = re.split(r"\s+(?:and|or)\s+", phrase.strip(" ,."))[0]  # "the table and the chair": the table
+    phrase = _COLOR_LIST.sub(r"\1 ", phrase.strip(" ,."))             # "the red and blue ball": one ball
+    phrase = re.split(r"\s+(?:and|or)\s+", phrase)[0]  # "the table and the chair": the table
     attributes: list[str] = []
+    near = None
     m = _REL.search(" " + phrase + " ")
     if m:
         head_part, rel_part = (" " + phrase + " ")[:m.start()], (" " + phrase + " ")[m.end():]
         rel_goal = noun_phrase(rel_part)
-        if rel_goal is not None:
+        if rel_goal is not None and m.group(1) in NEAR_RELATIONS:
+            near = rel_goal.category
+        elif rel_goal is not None:
             attributes.append(f"{m.group(1)} {rel_goal.category}")
         phrase = head_part.strip()
     words = phrase.split()
@@ -111,8 +124,10 @@ def noun_phrase(phrase: str) -> Goal | None:
             continue
         if (w in ORDINALS or _NUM_ORDINAL.fullmatch(w)) and not head:
             ordinal = ORDINALS.get(w) or (int(w[:-2]) if 1 <= int(w[:-2]) <= 20 else None)
-        elif w in COLORS and not head:
+        elif w in COLORS and not head and color is None:
             color = COLORS[w]
+        elif w in COLORS and not head:                 # a second colour: "red and blue ball"
+            attributes.append(COLORS[w])
         elif w in SIZES and not head:
             attributes.insert(0, w)
         else:
@@ -122,8 +137,40 @@ def noun_phrase(phrase: str) -> Goal | None:
     head_text = " ".join(head)
     category = canonical(head_text) or (head_text[:-1] if head_text.endswith("s")
                                         and not head_text.endswith("ss") else head_text)
-    return Goal(category=category, color=color, ordinal=ordinal, attributes=attributes,
+    return Goal(category=category, color=color, ordinal=ordinal, near=near, attributes=attributes,
                 phrase=" ".join(words)[:120])
+
+
+def reference(text: str) -> tuple[int | None, str | None, str | None, list[str]] | None:
+    """``the second one``, ``the red one nearest the bed``, ``the one by the sofa``: (ordinal, colour,
+    near, other relations) of a goal told again without its category; None when ``text`` is not such
+    a phrase (or says nothing about which one)."""
+    m = ONE_REFERENCE.match(text.strip(" ,."))
+    if m is None:
+        return None
+    ordinal = color = None
+    for w in (m.group(1), m.group(2)):
+        if w is None:
+            continue
+        if w in ORDINALS or _NUM_ORDINAL.fullmatch(w):
+            ordinal = ORDINALS.get(w) or (int(w[:-2]) if 1 <= int(w[:-2]) <= 20 else None)
+        elif w in COLORS:
+            color = COLORS[w]
+        else:
+            return None
+    near, attributes = None, []
+    if m.group(3):
+        rel = _REL.match(" " + m.group(3) + " ")
+        target = noun_phrase((" " + m.group(3) + " ")[rel.end():]) if rel else None
+        if target is None:
+            return None
+        if rel.group(1) in NEAR_RELATIONS:
+            near = target.category
+        else:
+            attributes.append(f"{rel.group(1)} {target.category}")
+    if ordinal is None and color is None and near is None and not attributes:
+        return None
+    return ordinal, color, near, attributes
 
 
 def noun_list(phrase: str) -> list[str]:

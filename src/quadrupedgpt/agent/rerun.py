@@ -75,7 +75,7 @@ def blueprint(rr: Any, world: Any = None) -> Any:
 
 
 class RerunRecorder:
-    """Logs a :class:`~quadrupedgpt.agent_session.SimSession` into a Rerun recording at ``path``."""
+    """Logs a :class:`~quadrupedgpt.agent.session.SimSession` into a Rerun recording at ``path``."""
 
     def __init__(self, rr: Any, sim: Any, world: Any, path: str, camera_hz: float = 2.0) -> None:
         self.rr, self.sim, self.world, self.path = rr, sim, world, path

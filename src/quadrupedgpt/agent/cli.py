@@ -16,11 +16,11 @@ import sys
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
-from quadrupedgpt.agent import Agent
-from quadrupedgpt.agent_navigation import GAITS, NavigationOptions, attach_navigation, save_final_maps
-from quadrupedgpt.agent_report import AgentReport
-from quadrupedgpt.agent_session import SessionConfig, SimSession, has_display, import_rerun
-from quadrupedgpt.agent_trace import Trace
+from quadrupedgpt.agent.core import Agent
+from quadrupedgpt.agent.navigation import GAITS, NavigationOptions, attach_navigation, save_final_maps
+from quadrupedgpt.agent.report import AgentReport
+from quadrupedgpt.agent.session import SessionConfig, SimSession, has_display, import_rerun
+from quadrupedgpt.agent.trace import Trace
 from quadrupedgpt.errors import ConfigError
 from quadrupedgpt.locomotion.conditions import add_sensing_arguments, sensing_from_args
 from quadrupedgpt.outputs import (
@@ -127,7 +127,7 @@ def open_session(args: argparse.Namespace) -> tuple[SimSession, Agent, Trace, Pa
         agent.preflight()
         options = NavigationOptions(gaits=args.gaits, segmenter=args.segmenter, lss_executor=args.lss_executor,
                                     ray_address=args.ray_address, lss_cache_dir=str(out / "lss-cache"))
-        session.navigation = attach_navigation(session.runner, session.world, agent.reasoner, options)
+        session.navigation = attach_navigation(session.runner, session.world, agent.reasoner, options, trace)
     except BaseException as exc:          # a set-up error (or Ctrl-C) before anything moved: say so
         trace.event("run_end", ok=False, error=f"{type(exc).__name__}: {exc}", files=[])
         trace.close()
@@ -139,7 +139,7 @@ def finish(session: SimSession, trace: Trace, out: Path, reports: list[AgentRepo
            interrupted: bool = False) -> list[Path]:
     """Final maps, summary file and the trace's last event (also after an interruption); returns the
     files written."""
-    files = save_final_maps(session.navigation, out)
+    files = save_final_maps(session.navigation, out, session.world.name)
     for path in files:
         if session.rr is not None:
             import imageio.v2 as imageio

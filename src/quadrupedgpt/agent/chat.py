@@ -10,8 +10,8 @@ import argparse
 import sys
 from collections.abc import Iterator
 
-from quadrupedgpt.agent_cli import add_session_arguments, execute_all, finish, open_session
-from quadrupedgpt.agent_report import AgentReport
+from quadrupedgpt.agent.cli import add_session_arguments, execute_all, finish, open_session
+from quadrupedgpt.agent.report import AgentReport
 from quadrupedgpt.errors import ConfigError
 from quadrupedgpt.outputs import check_text
 

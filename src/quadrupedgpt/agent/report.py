@@ -7,6 +7,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+from quadrupedgpt.reasoning.models import goal_text, goal_words
 from quadrupedgpt.skills.registry import SkillCall
 from quadrupedgpt.skills.runner import SkillResult
 
@@ -14,11 +15,36 @@ _PHRASES = {"sit_down": "sit down", "stand_up": "stand up", "squat_down": "squat
             "lift_up_paw": "give me your paw", "shake_body": "shake your body", "greet": "greet me"}
 
 
+def _reads_back(text: str, goal: dict[str, Any]) -> bool:
+    """Whether the offline reader finds ``goal`` (category, colour, ordinal, near) in ``text``."""
+    from quadrupedgpt.reasoning.offline.goals import parse_navigation
+    from quadrupedgpt.reasoning.offline.text import normalise_instruction
+
+    got = parse_navigation(normalise_instruction(text)).goal
+    keys = ("category", "color", "ordinal", "near")
+    return got is not None and all(getattr(got, k) == goal.get(k) for k in keys)
+
+
+def _navigation_words(args: dict[str, Any]) -> str:
+    """A navigate_to's validated arguments in words that read back to the same goal and modifiers."""
+    words = [f"go to {goal_words(args['goal'])}"]
+    if args.get("through"):
+        words.append("through " + " and ".join(f"the {c}" for c in args["through"]))
+    if args.get("avoid"):
+        words.append("avoid " + " and ".join(f"the {c}" for c in args["avoid"]))
+    if args.get("cautious"):
+        words.append("carefully")
+    return ", ".join(words)
+
+
 def describe_call(call: SkillCall) -> str:
     """The call as an instruction the reasoner can decompose again ("sit down", 'say "Hi"', or the
-    navigate_to's own instruction)."""
+    navigate_to's own instruction; its goal in words when the instruction does not read back to it,
+    so that a re-plan seeks the same goal, ordinal and reference)."""
     if call.name == "navigate_to":
-        return str(call.args["instruction"])
+        text = str(call.args["instruction"])
+        goal = call.args.get("goal")
+        return text if not goal or _reads_back(text, goal) else _navigation_words(call.args)
     if call.name == "speaking":
         return 'say "' + str(call.args["text"]).replace('"', "'") + '"'
     return _PHRASES.get(call.name, call.name.replace("_", " "))
@@ -30,7 +56,7 @@ def format_call(call: SkillCall) -> str:
         goal = call.args.get("goal") or {}
         bits = [f"'{call.args['instruction']}'"]
         if goal:
-            bits.append("goal=" + " ".join(str(v) for v in (goal.get("color"), goal.get("category")) if v))
+            bits.append("goal=" + goal_text(goal))
         for key in ("through", "avoid"):
             if call.args.get(key):
                 bits.append(f"{key}={'+'.join(call.args[key])}")

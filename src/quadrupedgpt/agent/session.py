@@ -1,9 +1,9 @@
 """A running simulation for the agent: a world with the Go2 at its start marker, the skill runner,
 navigate_to from the navigation layer, and what watches it (MP4 video, ``mujoco.viewer``, a Rerun
-recording: :mod:`quadrupedgpt.agent_rerun`).
+recording: :mod:`quadrupedgpt.agent.rerun`).
 
 ``with SimSession(SessionConfig(...)) as s: Agent(reasoner, s.runner).execute(...)``; navigate_to is
-added by :func:`quadrupedgpt.agent_navigation.attach_navigation`.
+added by :func:`quadrupedgpt.agent.navigation.attach_navigation`.
 Frames are taken at ``video_fps`` of robot time from the runner's ``on_step`` callback, so the
 video shows every motion, walking included, at real speed.
 """
@@ -22,9 +22,8 @@ import numpy as np
 
 from quadrupedgpt.errors import ConfigError
 from quadrupedgpt.estimation.senses import SensingConfig
-from quadrupedgpt.navigation.session import world_senses
-from quadrupedgpt.robot.sim import SimGo2, build_model
-from quadrupedgpt.skills.poses import STAND, STAND_HEIGHT_M, pose_joints
+from quadrupedgpt.navigation.session import world_senses, world_sim
+from quadrupedgpt.robot.sim import SimGo2
 from quadrupedgpt.skills.sim_runner import SimSkillConfig, SimSkillRunner
 from quadrupedgpt.skills.speech import default_speaker
 from quadrupedgpt.world.build import World
@@ -50,14 +49,6 @@ class SessionConfig:
     speech_dir: Path | None = None
     # what the robot's controllers read: the elevation map from its depth camera and the estimated state
     sensing: SensingConfig = field(default_factory=SensingConfig)
-
-
-def robot_in_world(world: World) -> SimGo2:
-    """The Go2 standing at the world's ``start`` marker (x, y, yaw), feet on the floor."""
-    x, y, yaw = world.spec.markers.get("start", (0.0, 0.0, 0.0))
-    sim = SimGo2(build_model(add_scene=world.add_to_spec), start_pos=(float(x), float(y), 0.0))
-    sim.reset(q=pose_joints(STAND, sim.joint_ranges), base_height_m=STAND_HEIGHT_M + 0.003, yaw_rad=float(yaw))
-    return sim
 
 
 def overview_camera(world: World, aspect: float) -> Any:
@@ -99,13 +90,13 @@ class SimSession:
         self.rr = import_rerun() if config.rerun is not None else None
         self.config = config
         self.world = world if world is not None else make_world(config.world, config.seed)
-        self.sim = robot_in_world(self.world)
+        self.sim = world_sim(self.world)
         speaker = default_speaker(config.speech_dir)
         self.runner = SimSkillRunner(self.sim, SimSkillConfig(callback_hz=config.video_fps), speaker=speaker,
                                      on_step=self._on_step,
                                      senses=world_senses(self.sim, self.world, config.sensing, config.seed))
-        self.navigation: Any = None      # the navigation layer's handle, once attached
-        self.recorder: Any = None        # the Rerun recorder (agent_rerun.RerunRecorder), when recording
+        self.navigation: Any = None      # the run's map (navigation.RunMap) once navigate_to is attached
+        self.recorder: Any = None        # the Rerun recorder (agent.rerun.RerunRecorder), when recording
         self._writer: Any = None
         self._renderer: Any = None
         self._inset: Any = None
@@ -129,7 +120,7 @@ class SimSession:
 
             self._viewer = mujoco.viewer.launch_passive(self.sim.model, self.sim.data)
         if self.rr is not None:
-            from quadrupedgpt.agent_rerun import RerunRecorder
+            from quadrupedgpt.agent.rerun import RerunRecorder
 
             self.recorder = RerunRecorder(self.rr, self.sim, self.world, str(self.config.rerun))
             self.recorder.start()

@@ -17,7 +17,7 @@
    stops the run at once.
 
 The robot, simulated or real, is behind the runner; the reasoner is wrapped in a
-:class:`~quadrupedgpt.agent_trace.RecordingReasoner` so that every call lands in the trace.
+:class:`~quadrupedgpt.agent.trace.RecordingReasoner` so that every call lands in the trace.
 """
 
 from __future__ import annotations
@@ -26,9 +26,10 @@ import logging
 import time
 from dataclasses import dataclass, field
 
-from quadrupedgpt.agent_report import AgentReport, StepOutcome, describe_call
-from quadrupedgpt.agent_trace import RecordingReasoner, Trace
+from quadrupedgpt.agent.report import AgentReport, StepOutcome, describe_call
+from quadrupedgpt.agent.trace import RecordingReasoner, Trace
 from quadrupedgpt.errors import QuadrupedGPTError, ReasonerError, SkillError
+from quadrupedgpt.navigation.endings import FINAL_ENDINGS, Ending
 from quadrupedgpt.reasoning.base import Reasoner
 from quadrupedgpt.reasoning.planner import plan_instruction
 from quadrupedgpt.skills.registry import SKILLS, Posture, SkillCall, validate_call
@@ -36,9 +37,8 @@ from quadrupedgpt.skills.runner import SkillResult, SkillRunner
 
 log = logging.getLogger(__name__)
 
-#: navigate_to endings that another attempt cannot change (everything reachable was explored and the
-#: goal is not there, or it is walled in by cost-1 cells); the navigation layer reports ``ending``.
-FINAL_NAV_ENDINGS = frozenset({"no_reachable_goal", "exhausted", "unreachable"})
+#: navigate_to endings that another attempt cannot change (the navigation layer's ``ending``)
+FINAL_NAV_ENDINGS = frozenset(e.value for e in FINAL_ENDINGS)
 
 
 @dataclass(frozen=True)
@@ -190,7 +190,7 @@ class Agent:
     def _after_failure(self, run: _Run, call: SkillCall, result: SkillResult) -> bool:
         """Handle a failed skill; True to go on with ``run.queue``."""
         why = f"{call.name} failed: {result.reason}"
-        if result.data.get("ending") == "unstable":     # a blown-up simulation: nothing to recover or re-plan
+        if result.data.get("ending") == Ending.UNSTABLE.value:     # a blown-up simulation: nothing to recover or re-plan
             run.report.reason = why
             return False
         if fell(result, self.runner.posture()) and not self._recover(run, why):
