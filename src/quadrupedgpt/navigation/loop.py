@@ -48,7 +48,7 @@ from quadrupedgpt.navigation.gaits import (
     benchmark_terrain,
     rise_ahead,
 )
-from quadrupedgpt.navigation.heightmap import HeightMap
+from quadrupedgpt.navigation.heightmap import WALKABLE, HeightMap
 from quadrupedgpt.navigation.monitor import Monitor, fall_reason
 from quadrupedgpt.navigation.task import NavTask
 from quadrupedgpt.navigation.through import ThroughPlanner, map_shares
@@ -163,7 +163,11 @@ class NavigationLoop:
             # the step just left behind counts until the hind legs are down too (a gait and speed
             # change while they step off the bed tipped the Go2 over)
             back = rise_ahead(self.ground, pose.x, pose.y, pose.yaw + math.pi, STEP_BEHIND_M)
-            step = max((s for s in (rise, far, back) if abs(s) <= MAX_STEP_M), key=abs, default=rise)
+            # a rise measured on furniture or a wall (a chair's seat, a table's edge) is no step
+            steps = [s for s, d, turn in ((rise, 0.6, 0.0), (far, STEP_LOOKAHEAD_M, 0.0), (back, STEP_BEHIND_M, math.pi))
+                     if abs(s) <= MAX_STEP_M and self._walkable_at(pose.x + d * math.cos(pose.yaw + turn),
+                                                                   pose.y + d * math.sin(pose.yaw + turn))]
+            step = max(steps, key=abs, default=0.0)
         terrain = benchmark_terrain(category, rise, self._ground_at(pose.x, pose.y) - self._floor_z, step)
         self._seen_for = self._seen_for + dt if terrain == self._candidate else 0.0
         self._candidate = terrain
@@ -175,6 +179,18 @@ class NavigationLoop:
         self.blender.advance(dt)
         self.walked.append((pose.x, pose.y))          # the robot's own track (estimated)
         self.monitor.sample(self.sim.state(), dt)     # the judge's track: the simulator's truth
+
+    def _walkable_at(self, x: float, y: float, reach_cells: int = 2) -> bool:
+        """Whether the robot's map labels nothing it cannot walk on (furniture, walls, objects) within
+        ``reach_cells`` of ``(x, y)``."""
+        m = self.mapper.map
+        r, c = (int(v) for v in m.geometry.world_to_cell(np.array([x, y], float)))
+        for name in m.categories:
+            if name in WALKABLE:
+                continue
+            if m.channel(name)[max(r - reach_cells, 0):r + reach_cells + 1, max(c - reach_cells, 0):c + reach_cells + 1].any():
+                return False
+        return True
 
     def _ground_at(self, x: float, y: float) -> float:
         if self.ground is None:
@@ -242,8 +258,8 @@ class NavigationLoop:
             self._scans.append(self._scan_from)
             self._scan_from = None
         if any(np.hypot(*(xy - p)) < self.cfg.scan_spacing_m for p in self._scans):
-            self.nav.looked_around()
-            self.explorer.looked_around()
+            self.nav.looked_around(xy)
+            self.explorer.looked_around(xy)
             return False
         self._scan_from = xy
         self._scan_until = t + 1.1 * 2 * math.pi / self.cfg.scan_wz_rps

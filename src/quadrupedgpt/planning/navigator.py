@@ -88,6 +88,7 @@ class NavigatorConfig:
     # frontier cells this close to a reached exploration target are no longer targets; those still
     # frontier after the robot looked around there (:meth:`Navigator.looked_around`) are dropped
     visited_radius_m: float = 0.6
+    looked_radius_m: float = 1.5    # ... if the robot turned this close to them; farther ones it revisits
 
 
 @dataclass(frozen=True)
@@ -224,10 +225,17 @@ class Navigator:
                            f"{self._name()} at ({goal_xy[0]:.2f}, {goal_xy[1]:.2f}) m")
         return self._explore(xy, robot_rc, cost_map)
 
-    def looked_around(self) -> None:
-        """The robot has looked around (turned in place) where it stands: the frontier cells round the
-        exploration targets it reached that are still frontier are dropped for good."""
-        self._visited |= self._pending
+    def looked_around(self, xy: np.ndarray | None = None) -> None:
+        """The robot has looked around (turned in place) at ``xy``: the frontier cells round the
+        exploration targets it reached that are still frontier are dropped for good if they lie within
+        ``looked_radius_m`` of ``xy`` (all of them without ``xy``); farther ones become targets again,
+        to be looked at from nearer (a turn 2 m from a doorway does not show what lies past it)."""
+        if xy is None:
+            near = np.ones(self.map.shape, bool)
+        else:
+            near = self._disc(self.map.geometry.world_to_rc(np.asarray(xy, float)), self.config.looked_radius_m)
+        self._visited |= self._pending & near
+        self._reached &= ~(self._pending & ~near)
         self._pending[:] = False
 
     def _explore(self, xy: np.ndarray, robot_rc: np.ndarray, cost_map: CostMap) -> NavStep:
