@@ -50,8 +50,10 @@ case "${1:-}" in
   build) build ;;
   serve)
     [ -f "$MODEL" ] || { echo "error: not built yet; run: scripts/llama_server.sh build" >&2; exit 2; }
+    export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}
     exec "$VENV/bin/python" -m llama_cpp.server --model "$MODEL" --model_alias smollm2-135m \
-      --host 127.0.0.1 --port "$PORT" --n_ctx "$CTX" --n_threads "${LLAMA_THREADS:-$(nproc)}" ;;
+      --host 127.0.0.1 --port "$PORT" --n_ctx "$CTX" --n_threads "${LLAMA_THREADS:-$(nproc)}" \
+      --cache true --cache_size $((512 << 20)) ;;
   model-path) echo "$MODEL" ;;
   *) echo "usage: scripts/llama_server.sh build | serve | model-path" >&2; exit 2 ;;
 esac

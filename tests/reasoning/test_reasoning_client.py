@@ -168,3 +168,41 @@ def test_errors_never_echo_url_credentials():
 def test_config_refuses_non_finite_and_out_of_range_numbers(field, value):
     with pytest.raises(ConfigError, match=field):
         ReasonerConfig(backend="openai", **{field: value})
+
+
+def _walk(node):
+    if isinstance(node, dict):
+        yield node
+        for v in node.values():
+            yield from _walk(v)
+    elif isinstance(node, list):
+        for v in node:
+            yield from _walk(v)
+
+
+def test_sent_schemas_keep_nullable_objects_whole_and_bound_lists(llm_server):
+    """What llama.cpp's schema-to-grammar converter needs (measured with llama-cpp-python 0.3.38): a
+    nullable field as ``anyOf [X, null]``, since a type list ``["object", "null"]`` became a grammar
+    for *any* object (SmolLM2 then wrote ``"ordinal": "<number or null>"``) and ``["string", "null"]``
+    lost its pattern; and ``maxItems`` on lists, so that the grammar closes a plan at its bound."""
+    llm_server.push(json.dumps({"skills": [], "refusal": "nothing asked"}))
+    reasoner(llm_server).decompose("hmm")
+    schema = llm_server.requests[0]["response_format"]["json_schema"]["schema"]
+    assert not [n for n in _walk(schema) if isinstance(n.get("type"), list)]
+    nav = next(n for n in _walk(schema) if n.get("properties", {}).get("name", {}).get("const") == "navigate_to")
+    goal = nav["properties"]["args"]["properties"]["goal"]["anyOf"]
+    assert {"type": "null"} in goal
+    fields = next(g for g in goal if g.get("type") == "object")["properties"]
+    assert set(fields) == {"category", "color", "ordinal", "near", "attributes"}
+    colour = next(c for c in fields["color"]["anyOf"] if c.get("type") == "string")
+    assert "pattern" in colour                                   # names stay plain under the grammar
+    assert schema["properties"]["skills"]["maxItems"] == 10
+
+
+def test_a_long_invalid_answer_is_quoted_back_cut(llm_server):
+    junk = json.dumps({"terrain": "flat", "reason": "x" * 5000})            # over the reason's limit
+    llm_server.push(junk, json.dumps({"terrain": "flat"}))
+    assert reasoner(llm_server).match_sim_terrain("floor").terrain == "flat"
+    quoted = llm_server.requests[1]["messages"][-2]
+    assert quoted["role"] == "assistant" and quoted["content"].endswith("[...cut]")
+    assert len(quoted["content"]) < 700 and quoted["content"].startswith(junk[:600])

@@ -207,6 +207,9 @@ def run(args: argparse.Namespace) -> int:
     config = config_from_args(args)
     reasoner = make_reasoner(config)
     items = load_set(args.data)[: args.limit]
+    check = getattr(reasoner, "preflight", None)     # an endpoint's cheap check, before the first question
+    if check is not None:
+        check()
     outcomes = [evaluate_one(reasoner, it) for it in items]
     text = report(outcomes, config.backend, _command(args))
     suffix = f"_{Path(args.data).stem}" if args.data else ""

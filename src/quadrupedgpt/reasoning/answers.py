@@ -23,6 +23,8 @@ from quadrupedgpt.terrain.registry import TERRAIN_NAMES
 
 MAX_NAME_CHARS = 60
 MAX_REASON_CHARS = 500
+#: skills in one plan: one instruction asks for a handful (the gold sets: at most 5)
+MAX_PLAN_SKILLS = 10
 _NAME = re.compile(r"[a-z0-9][a-z0-9 '\-_]*")
 
 
@@ -163,23 +165,21 @@ def plan_answer(skill_names: tuple[str, ...]) -> type[Answer]:
     skills with exactly its arguments (so that grammar-constrained servers can only write valid calls)."""
     calls = tuple(skill_call_answer(n) for n in skill_names)
     item = Annotated[Union[calls], Field(discriminator="name")] if len(calls) > 1 else calls[0]
-    return create_model("PlanAnswer", __base__=Answer, skills=(list[item], Field(max_length=30)),
+    return create_model("PlanAnswer", __base__=Answer, skills=(list[item], Field(max_length=MAX_PLAN_SKILLS)),
                         refusal=(Annotated[str, Field(max_length=300)] | None, None))
 
 
-#: schema keywords not sent: pydantic's bookkeeping, and the length limits, which grammar converters
-#: (llama.cpp's) unroll into grammars too large to parse; validation still enforces every limit
-_NOT_SENT = ("title", "$defs", "default", "discriminator", "description", "maxLength", "maxItems")
+#: schema keywords not sent: pydantic's bookkeeping, and the string length limits, which grammar
+#: converters (llama.cpp's) unroll character by character into grammars too large to parse; validation
+#: still enforces them. List lengths are sent: a grammar then closes a list that a small model would
+#: repeat until ``max_tokens`` (SmolLM2-135M listed every skill over and over).
+_NOT_SENT = ("title", "$defs", "default", "discriminator", "description", "maxLength")
 
 
 def _inline(node: Any, defs: dict[str, Any]) -> Any:
     if isinstance(node, dict):
         if "$ref" in node:
             return _inline(defs[node["$ref"].rsplit("/", 1)[-1]], defs)
-        if "anyOf" in node and len(node["anyOf"]) == 2 and {"type": "null"} in node["anyOf"]:
-            other = _inline(next(n for n in node["anyOf"] if n != {"type": "null"}), defs)
-            if isinstance(other.get("type"), str):      # Optional[X] -> {"type": [X, "null"]}
-                return {**other, "type": [other["type"], "null"]}
         return {k: _inline(v, defs) for k, v in node.items() if k not in _NOT_SENT}
     if isinstance(node, list):
         return [_inline(v, defs) for v in node]

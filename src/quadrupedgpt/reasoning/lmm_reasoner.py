@@ -62,9 +62,17 @@ L = TypeVar("L", RangeLocation, ParamPrediction)
 _IMAGE_NOTE = "An image from the robot's front camera is attached."
 #: answer length bound per question (tokens); ReasonerConfig.max_tokens overrides them all
 MAX_TOKENS = {"locate_ranges": 300, "predict_params": 300, "predict_params_prior": 300, "list_categories": 400,
-              "assign_costs": 800, "parse_goal": 250, "match_sim_terrain": 200, "decompose": 800,
+              "assign_costs": 400, "parse_goal": 250, "match_sim_terrain": 200, "decompose": 400,
               "choose_values": 300}
 MAX_RAW_CHARS = 2000        # raw answer kept per attempt in the trace
+#: an invalid answer is quoted back in the re-ask up to this many characters: enough to show what was
+#: wrong, short enough that a server re-reads little (an answer cut at max_tokens is thousands)
+MAX_ECHO_CHARS = 600
+
+
+def _echo(content: str) -> str:
+    """An invalid answer as quoted back in the re-ask: whole, or its first MAX_ECHO_CHARS and a mark."""
+    return content if len(content) <= MAX_ECHO_CHARS else content[:MAX_ECHO_CHARS] + " [...cut]"
 
 
 class AnswerError(ReasonerError):
@@ -162,7 +170,7 @@ class LMMReasoner:
                     log.info("%s: attempt %d invalid: %s", name, attempt + 1, exc)
                     if content is not None and attempt + 1 < self.config.max_attempts:
                         messages = messages + [
-                            {"role": "assistant", "content": content[:4000]},
+                            {"role": "assistant", "content": _echo(content)},
                             {"role": "user", "content": f"That answer was invalid: {exc}. Reply again with "
                                                         "only the corrected JSON object."}]
                 except ReasonerError as exc:
