@@ -89,3 +89,17 @@ def test_maps_and_paths_of_a_navigation(tmp_path):
     got = entity_columns(rrd_contents(rrd))
     assert "Mesh3D" in got["/world/maps/semantic"] and "Mesh3D" in got["/world/maps/cost"]
     assert "LineStrips3D" in got["/world/paths/planned"] and "LineStrips3D" in got["/world/paths/walked"]
+
+
+def test_the_maps_are_cut_to_the_room_and_the_cost_map_lies_beside_it():
+    """A 4 m map (40 cells of 0.1 m about the origin) under a 2 m room: the cells within 0.5 m of the
+    room, x and y in [-1.5, 1.5] m, are columns and rows 4..35 (cell k's centre at (k - 19.5) 0.1 m)."""
+    from quadrupedgpt.agent.rerun import _room_window
+    from quadrupedgpt.mapping.geometry import MapGeometry
+
+    geo = MapGeometry(size_cells=40, cell_size_m=0.1)
+    room = SimpleNamespace(bounds=(np.array([-1.0, -1.0]), np.array([1.0, 1.0])))
+    assert _room_window(geo, room) == ((4, 36), (4, 36))
+    assert _room_window(geo, None) == ((0, 40), (0, 40))
+    far = SimpleNamespace(bounds=(np.array([10.0, 10.0]), np.array([12.0, 12.0])))
+    assert _room_window(geo, far) == ((0, 40), (0, 40))             # no overlap: the whole map

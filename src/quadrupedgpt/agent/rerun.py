@@ -7,8 +7,9 @@ What it holds (entity paths), on the ``sim_time`` timeline (robot time, s):
   spheres, capsules, cylinders drawn as capsules) static underneath: the robot's model, moving;
 - ``world/robot/base/head_camera``: the head RGB-D camera's frustum (a pinhole with its intrinsics) and,
   at ``camera_hz``, its colour and depth images;
-- ``world/maps/semantic``, ``world/maps/cost``: after each navigate_to, the instance map and the cost
-  map as textured quads lying on the floor where the map is;
+- ``world/maps/semantic``, ``world/maps/cost``: after each navigate_to, the instance map as a textured
+  quad lying on the floor where the map is, and the cost map (pale blue free, black costly) as one beside
+  it, :data:`COST_MAP_GAP_M` east of the instance map (on top of it, it would hide it);
 - ``world/paths/planned``, ``world/paths/walked``: the last plan's path and the walked trajectory;
 - ``timeline/contact/<leg>``, ``timeline/base_height_m``: foot contacts (the gait's phase as it
   happens: 1 in stance, 0 in swing) and the base height, as scalars;
@@ -20,12 +21,15 @@ Rerun ``rerun-sdk >= 0.23`` (``rr.set_time(..., duration=)``, ``rr.Scalars``).
 
 from __future__ import annotations
 
+from datetime import timedelta
 from typing import Any
 
 import mujoco
 import numpy as np
 
 LEGS = ("FL", "FR", "RL", "RR")
+COST_MAP_GAP_M = 0.5        # between the instance map's east edge and the cost map's west edge
+ROOM_MARGIN_M = 0.5         # the maps are shown over the room's bounds and this much around them
 
 
 def _quat_xyzw(wxyz: np.ndarray) -> list[float]:
@@ -54,16 +58,18 @@ def _shape(rr: Any, model: mujoco.MjModel, g: int) -> Any | None:
 
 
 def blueprint(rr: Any, world: Any = None) -> Any:
-    """The viewer layout: the 3D world large on the left (seen from the south, 55 degrees down, where
-    the viewer can set the eye); the overview video, the head camera and the timelines (contacts, base
-    height, skills) on the right."""
+    """The viewer layout: the 3D world large on the left (the room and, east of it, where the cost map
+    goes, seen from the south, 55 degrees down, where the viewer can set the eye); the overview video,
+    the head camera and the timelines (contacts, base height, skills) on the right."""
     rrb = rr.blueprint
     eye: dict[str, Any] = {}
     if world is not None and hasattr(rrb, "EyeControls3D"):
         lo, hi = (np.asarray(b, float) for b in world.bounds)
+        lo, hi = lo - ROOM_MARGIN_M, hi + ROOM_MARGIN_M          # the maps' extent
+        hi = hi + [hi[0] - lo[0] + COST_MAP_GAP_M, 0.0]         # and the cost map's, beside it
         cx, cy = (lo + hi) / 2
         span = float(max(hi - lo))
-        eye["eye_controls"] = rrb.EyeControls3D(position=[cx, cy - 0.75 * span, 1.05 * span],
+        eye["eye_controls"] = rrb.EyeControls3D(position=[cx, cy - 0.65 * span, 0.95 * span],
                                                 look_target=[cx, cy, 0.0], eye_up=[0, 0, 1])
     return rrb.Blueprint(rrb.Horizontal(
         rrb.Spatial3DView(origin="/world", name="world (robot, maps, paths)", **eye),
@@ -88,7 +94,14 @@ class RerunRecorder:
     # -- set-up ----------------------------------------------------------------------------------
     def start(self) -> None:
         rr, model = self.rr, self.sim.model
-        rr.init("quadrupedgpt", spawn=False)
+        # rows batched into chunks over a second of wall time: one log call is one chunk otherwise
+        # (~15,000 for the paper's example), which a viewer ingests a few at a time per frame
+        if hasattr(rr, "ChunkBatcherConfig"):
+            batching = rr.ChunkBatcherConfig(flush_tick=timedelta(seconds=1.0), flush_num_rows=4096,
+                                             flush_num_bytes=4 << 20)
+            rr.RecordingStream("quadrupedgpt", make_default=True, batcher_config=batching)
+        else:                                                       # older rerun-sdk: its defaults
+            rr.init("quadrupedgpt", spawn=False)
         rr.save(self.path, default_blueprint=blueprint(rr, self.world))
         rr.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         for g in range(model.ngeom):
@@ -182,18 +195,20 @@ class RerunRecorder:
         rr = self.rr
         imap = result.loop.mapper.map
         geo = imap.geometry
-        m = geo.size_cells
-        corners_rc = np.array([[-0.5, -0.5], [-0.5, m - 0.5], [m - 0.5, m - 0.5], [m - 0.5, -0.5]])
+        (r0, r1), (c0, c1) = _room_window(geo, self.world)
+        corners_rc = np.array([[r0 - 0.5, c0 - 0.5], [r0 - 0.5, c1 - 0.5], [r1 - 0.5, c1 - 0.5], [r1 - 0.5, c0 - 0.5]])
         xy = geo.rc_to_world(corners_rc)
         uv = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]     # image row 0 is map row 0 (south)
         step = result.outcome.last_step
-        layers = {"semantic": (semantic_rgb(imap), 0.005)}
+        window = (slice(r0, r1), slice(c0, c1))
+        layers = {"semantic": (semantic_rgb(imap)[window], 0.0)}
         if step is not None and step.cost_map is not None:
-            cost = np.nan_to_num(np.asarray(step.cost_map.cost, float), nan=1.0)
-            grey = (255 * (1.0 - np.clip(cost, 0.0, 1.0))).astype(np.uint8)
-            layers["cost"] = (np.stack([grey, grey, grey], axis=-1), 0.01)
-        for name, (image, z) in layers.items():
-            verts = np.column_stack([xy, np.full(4, z)])
+            cost = np.nan_to_num(np.asarray(step.cost_map.cost, float), nan=1.0)[window]
+            free = np.array([205.0, 225.0, 245.0])                  # pale blue free, black at cost 1
+            image = (free * (1.0 - np.clip(cost, 0.0, 1.0))[..., None]).astype(np.uint8)
+            layers["cost"] = (image, float(np.ptp(xy[:, 0])) + COST_MAP_GAP_M)
+        for name, (image, dx) in layers.items():
+            verts = np.column_stack([xy[:, 0] + dx, xy[:, 1], np.full(4, 0.005)])
             rr.log(f"world/maps/{name}", rr.Mesh3D(vertex_positions=verts, triangle_indices=[[0, 1, 2], [0, 2, 3]],
                                                    vertex_texcoords=uv, albedo_texture=image))
         if step is not None and step.plan is not None and step.plan.path_rc is not None:
@@ -204,3 +219,17 @@ class RerunRecorder:
         if len(track):
             rr.log("world/paths/walked", rr.LineStrips3D([np.column_stack([track[:, 1:3], np.full(len(track), 0.04)])],
                                                          colors=[[255, 80, 40]], radii=[0.02]))
+
+
+def _room_window(geo: Any, world: Any, margin_m: float = ROOM_MARGIN_M) -> tuple[tuple[int, int], tuple[int, int]]:
+    """The map's rows and columns ``((r0, r1), (c0, c1))`` (end exclusive) that cover the world's
+    bounds plus ``margin_m``; the whole map without a world (the map reaches far past a room)."""
+    m = geo.size_cells
+    if world is None:
+        return (0, m), (0, m)
+    lo, hi = (np.asarray(b, float) for b in world.bounds)
+    lo, hi = lo - margin_m, hi + margin_m
+    rc = geo.world_to_rc(np.array([[lo[0], lo[1]], [lo[0], hi[1]], [hi[0], lo[1]], [hi[0], hi[1]]]))
+    r0, c0 = (max(int(np.floor(v)), 0) for v in rc.min(axis=0))
+    r1, c1 = (min(int(np.ceil(v)) + 1, m) for v in rc.max(axis=0))
+    return ((r0, r1), (c0, c1)) if r1 > r0 and c1 > c0 else ((0, m), (0, m))
