@@ -162,8 +162,8 @@ def parse_plan(data: dict[str, Any]) -> Plan:
     raw = data.get("skills") if isinstance(data, dict) else None
     if not isinstance(raw, list):
         raise InvalidAnswer('"skills" must be a list of {"name", "args"} objects')
-    if len(raw) > 30:
-        raise InvalidAnswer("a plan has at most 30 skill calls")
+    if len(raw) > answers.MAX_PLAN_SKILLS:
+        raise InvalidAnswer(f"a plan has at most {answers.MAX_PLAN_SKILLS} skill calls")
     calls = []
     for i, item in enumerate(raw):
         if not isinstance(item, dict):
