@@ -6,10 +6,12 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pytest
 
 from quadrupedgpt import cli
 from quadrupedgpt.agent.report import AgentReport, StepOutcome
 from quadrupedgpt.bench.agent_tasks import AgentTask, bench_world, example_task, judge, load_tasks
+from quadrupedgpt.errors import ConfigError
 from quadrupedgpt.reasoning import make_reasoner, plan_instruction
 from quadrupedgpt.skills.registry import validate_call
 from quadrupedgpt.skills.runner import SkillResult
@@ -57,6 +59,9 @@ def test_judge_uses_the_world_footprints_and_the_posture():
     assert not ok and "m from the blue clothes" in why[0]
     ok, why = judge(task, _report(names), world, centre, "standing")
     assert not ok and why == ["ended standing, expected sitting"]
+    nowhere = AgentTask("x", "bed_grass_clothes", "go to the piano", ("sit_down",), near={"category": "piano"})
+    with pytest.raises(ConfigError, match="has no piano"):
+        judge(nowhere, _report(["sit_down"]), world, centre, "sitting")
     ok, why = judge(task, _report(names[:3], status="stopped", reason="navigate_to failed"), world, centre, "sitting")
     assert not ok and "stopped" in why[0]
     stop = AgentTask("n", "bed_grass_clothes", "find the elephant", (), stop="no_reachable_goal", never=("sit_down",))

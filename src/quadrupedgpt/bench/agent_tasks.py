@@ -112,16 +112,6 @@ def load_tasks(path: str | Path | None = None) -> list[AgentTask]:
     return [AgentTask.from_dict(json.loads(line)) for line in text.splitlines() if line.strip()]
 
 
-def distance_to(world: World, near: Mapping[str, str], xy: np.ndarray) -> float:
-    """Ground truth: metres from ``xy`` to the nearest instance of ``near``'s category (and colour)."""
-    colour = near.get("colour")
-    d = [float(inst.footprint.distance(np.asarray(xy, float)[None])[0]) for inst in world.instances.values()
-         if inst.category == near["category"] and colour in (None, inst.attributes.get("colour"))]
-    if not d:
-        raise ConfigError(f"world {world.name!r} has no {colour or ''} {near['category']}")
-    return min(d)
-
-
 def nav_goal(spec: Mapping[str, Any]) -> NavGoal:
     """A task's goal spec as the navigator's goal (the same meaning of ordinal and relation)."""
     attrs = {"colour": spec["colour"]} if spec.get("colour") else {}
@@ -183,7 +173,10 @@ def judge(task: AgentTask, report: AgentReport, world: World, base_xy: np.ndarra
     if task.posture is not None and posture != task.posture:
         problems.append(f"ended {posture or 'in no posture'}, expected {task.posture}")
     if task.near is not None:
-        d = distance_to(world, task.near, base_xy)
+        d = goal_distance_m(world, nav_goal(task.near), base_xy)     # ground truth
+        if not np.isfinite(d):
+            what = " ".join(filter(None, (task.near.get("colour"), task.near["category"])))
+            raise ConfigError(f"world {world.name!r} has no {what}")
         if d > SUCCESS_RADIUS_M:
             problems.append(f"ended {d:.2f} m from the {task.near.get('colour', '')} {task.near['category']}")
     if task.goals:
