@@ -9,7 +9,7 @@ import pytest
 from quadrupedgpt.behavior import BehaviorParams
 from quadrupedgpt.estimation.senses import SensingConfig
 from quadrupedgpt.locomotion.episode import EpisodeConfig, run_episode
-from quadrupedgpt.locomotion.mpc import ConvexMPC, MPCConfig, SRBModel, friction_pyramid
+from quadrupedgpt.locomotion.mpc import ConvexMPC, MPCConfig, SRBModel, friction_pyramid, slope_mu
 from quadrupedgpt.locomotion.mpc_controller import MPCControllerConfig
 from quadrupedgpt.locomotion.terrain_estimate import map_normals
 from quadrupedgpt.robot import go2
@@ -114,3 +114,34 @@ def test_go2_crosses_uneven_ground_where_one_friction_pyramid_falls(seed):
     one = MPCControllerConfig(local_normal_m=None)
     r0 = run_episode(terrain, LSS_UNEVEN, seed, replace(cfg, controller=one))
     assert r0.fell and r0.distance_m < 1.0
+
+
+def test_slope_mu_is_mu_on_gentle_ground_and_the_slope_plus_margin_on_steep_ground():
+    flat = [0.0, 0.0, 1.0]
+    gentle = np.array([-0.3, 0.0, 1.0]) / np.linalg.norm([-0.3, 0.0, 1.0])      # rise 0.3 over run 1
+    steep = np.array([0.0, 0.5, 1.0]) / np.linalg.norm([0.0, 0.5, 1.0])         # rise 0.5 over run 1
+    n = np.array([flat, gentle, steep])
+    assert np.allclose(slope_mu(n, 0.4, None), [0.4, 0.4, 0.4])
+    assert np.allclose(slope_mu(n, 0.4, 0.2), [0.4, 0.5, 0.7])
+    # one mu per normal: the steep foot's pyramid admits a force leaning 0.69 of its normal force
+    rows = friction_pyramid(n, slope_mu(n, 0.4, 0.2))
+    t = np.cross(n[2], np.cross([0.0, 1.0, 0.0], n[2]))
+    t /= np.linalg.norm(t)
+    assert np.max(rows[2] @ (n[2] + 0.69 * t)) < 0 < np.max(rows[0] @ (n[0] + 0.69 * np.array([0, 1.0, 0])))
+
+
+def test_the_mpc_holds_the_body_on_a_slope_steeper_than_its_friction_only_with_the_margin():
+    """Standing on a 0.5 slope (26.6 degrees) needs a friction of 0.5: planned with mu 0.4 the forces
+    cannot hold the body still along the slope; with the slope's margin they do."""
+    a = np.arctan(0.5)
+    normal = np.array([-np.sin(a), 0.0, np.cos(a)])
+    feet = np.array([[0.19, 0.14, 0.095], [0.19, -0.14, 0.095], [-0.19, 0.14, -0.095], [-0.19, -0.14, -0.095]])
+    com = np.array([0.0, 0.0, 0.3])
+    for margin, holds in ((None, False), (0.2, True)):
+        mpc = ConvexMPC(SRBModel(go2.TOTAL_MASS_KG, go2.INERTIA_BODY.copy()), MPCConfig(mu=0.4, mu_slope_margin=margin))
+        n_h = mpc.cfg.horizon
+        x0 = np.concatenate([np.zeros(3), com, np.zeros(6)])
+        f = mpc.solve(x0, np.tile(x0, (n_h, 1)), feet - com, np.ones((n_h, 4), bool), np.tile(normal, (4, 1)))
+        # the body holds still when the forces sum to its weight, straight up
+        net = f.sum(axis=0)
+        assert (abs(net[0]) < 0.02 * net[2]) == holds

@@ -34,6 +34,10 @@ class MPCConfig:
     horizon: int = 10
     dt_s: float = 0.025
     mu: float = 0.6
+    # a foot on ground steeper than mu allows plans with the friction the slope needs plus this margin,
+    # mu_i = max(mu, tan(slope_i) + mu_slope_margin) (no ground can be walked with less), the slope
+    # under each foot or the one ground normal's; None: mu everywhere
+    mu_slope_margin: float | None = None
     f_min_n: float = 2.0
     f_max_n: float = 180.0
     # weights on [roll, pitch, yaw, x, y, z, wx, wy, wz, vx, vy, vz]
@@ -53,15 +57,26 @@ class SRBModel:
     inertia_body: np.ndarray = field(default_factory=lambda: np.diag([0.07, 0.26, 0.28]))
 
 
-def friction_pyramid(normals: np.ndarray, mu: float) -> np.ndarray:
+def friction_pyramid(normals: np.ndarray, mu: float | np.ndarray) -> np.ndarray:
     """(K, 4, 3) rows t₁ − μn, −t₁ − μn, t₂ − μn, −t₂ − μn (a force f is inside when rows @ f ≤ 0) for
-    K unit normals (K, 3); t₁ lies in the plane of the normal and the world x axis."""
+    K unit normals (K, 3) and one μ or one per normal (K,); t₁ lies in the plane of the normal and the
+    world x axis."""
     n = np.asarray(normals, dtype=float)
     t1 = np.cross(np.array([0.0, 1.0, 0.0]), n)
     t1 /= np.linalg.norm(t1, axis=-1, keepdims=True)
     t2 = np.cross(n, t1)
-    m = mu * n
+    m = np.asarray(mu, dtype=float)[..., None] * n
     return np.stack([t1 - m, -t1 - m, t2 - m, -t2 - m], axis=-2)
+
+
+def slope_mu(normals: np.ndarray, mu: float, margin: float | None) -> np.ndarray:
+    """The friction each foot plans with on ground of unit normal ``normals`` (K, 3): ``mu``, or on
+    ground steeper than ``mu`` allows, ``tan(slope) + margin`` (see ``MPCConfig.mu_slope_margin``)."""
+    n = np.asarray(normals, dtype=float)
+    if margin is None:
+        return np.full(n.shape[:-1], float(mu))
+    tan = np.hypot(n[..., 0], n[..., 1]) / np.maximum(n[..., 2], 1e-6)
+    return np.maximum(float(mu), tan + float(margin))
 
 
 class ConvexMPC:
@@ -90,7 +105,8 @@ class ConvexMPC:
             return
         self._normal = np.array(normal, dtype=float)
         n = np.asarray(normal, dtype=float) / np.linalg.norm(normal)
-        self._fric = friction_pyramid(n[None], self.cfg.mu)[0]
+        self._mu = float(slope_mu(n[None], self.cfg.mu, self.cfg.mu_slope_margin)[0])
+        self._fric = friction_pyramid(n[None], self._mu)[0]
         # block-diagonal rows for every (step, foot) pair of the horizon; a solve uses the top-left part
         self._C = np.kron(np.eye(4 * self.cfg.horizon), self._fric)
 
@@ -155,12 +171,16 @@ class ConvexMPC:
         if normals is None:
             C = self._C[: 4 * len(cols), : 3 * len(cols)]
         else:
-            pyramids = friction_pyramid(np.broadcast_to(normals, (n, 4, 3))[steps, feet], cfg.mu)
+            ns = np.broadcast_to(normals, (n, 4, 3))[steps, feet]
+            mu = slope_mu(ns, cfg.mu, cfg.mu_slope_margin)
+            pyramids = friction_pyramid(ns, mu)
             C = np.zeros((4 * len(cols), nv))
             rows = np.arange(4 * len(cols)).reshape(-1, 4)
             C[rows[:, :, None], (3 * np.arange(len(cols)))[:, None, None] + np.arange(3)] = pyramids
-        lo = np.tile([-cfg.mu * cfg.f_max_n, -cfg.mu * cfg.f_max_n, cfg.f_min_n], len(cols))
-        hi = np.tile([cfg.mu * cfg.f_max_n, cfg.mu * cfg.f_max_n, cfg.f_max_n], len(cols))
+        mu_box = self._mu if normals is None else mu
+        box = np.broadcast_to(mu_box, len(cols))[:, None] * cfg.f_max_n
+        lo = np.column_stack([-box, -box, np.full(len(cols), cfg.f_min_n)]).reshape(-1)
+        hi = np.column_stack([box, box, np.full(len(cols), cfg.f_max_n)]).reshape(-1)
         qp = proxqp.dense.QP(nv, 0, C.shape[0], True)
         qp.settings.eps_abs = 1e-3
         qp.settings.max_iter = cfg.qp_max_iter
