@@ -1,4 +1,5 @@
-"""Varied dynamics: where each draw lands in the MuJoCo model, and the latency queue, by hand."""
+"""Varied dynamics: where each draw lands in the MuJoCo model, and the latency queue, by hand; the
+episode's pre-roll that measures the link and the friction the MPC plans with."""
 
 from __future__ import annotations
 
@@ -6,9 +7,14 @@ import mujoco
 import numpy as np
 import pytest
 
+from quadrupedgpt.bench.locomotion import benchmark_like, resolve_params
 from quadrupedgpt.errors import ConfigError
+from quadrupedgpt.estimation.senses import SensingConfig
+from quadrupedgpt.locomotion.episode import SLOPE_MU_MARGIN, EpisodeConfig, planning_config, run_episode
+from quadrupedgpt.locomotion.mpc_controller import MPCControllerConfig
 from quadrupedgpt.robot.dynamics import PAYLOAD_POS_M, Dynamics, DynamicsRanges
 from quadrupedgpt.robot.sim import SimGo2, build_model
+from quadrupedgpt.terrain import get_terrain
 
 
 def test_friction_payload_and_motor_strength_reach_the_model():
@@ -74,3 +80,46 @@ def test_ranges_draw_inside_and_repeat():
 def test_bad_dynamics_are_clear_errors(make, match):
     with pytest.raises(ConfigError, match=match):
         make()
+
+
+def test_the_robot_measures_a_20_ms_link_trotting_in_place_before_it_walks():
+    """Downhill slope, seeds 0-2, a 20 ms link and otherwise nominal dynamics: the latency estimate is
+    the link's 20 ms before the command comes (it is the prior, 0 ms, for the first 0.2 s) and the
+    robot walks. Waiting the estimator's whole 0.4 s window, the unmodelled lag made the trot in place
+    bounce and all three fell."""
+    link = DynamicsRanges(foot_friction=(0.8, 0.8), payload_kg=(0.0, 0.0), motor_strength=(1.0, 1.0),
+                          latency_s=(0.02, 0.02), sensor_noise=(1.0, 1.0))
+    cfg = EpisodeConfig(randomize=link, sensing=SensingConfig(ground="truth", state="truth"))
+    assert cfg.preroll_steps == 20
+    for seed in (0, 1, 2):
+        terrain = get_terrain("downhill_slope", seed=seed)
+        seen, estimates = [], []
+        r = run_episode(terrain, resolve_params("expert", benchmark_like(terrain)), seed, cfg,
+                        on_senses=seen.append, on_control_step=lambda sim: estimates.append(seen[0].latency_s))
+        assert estimates[8] == 0.0
+        assert estimates[cfg.preroll_steps - 1] == pytest.approx(0.02)
+        assert not r.fell and r.metrics["r_vxy"] > 75, seed
+    with pytest.raises(ConfigError, match="preroll_s"):
+        EpisodeConfig(preroll_s=-1.0)
+
+
+def test_with_varied_dynamics_the_mpc_plans_with_the_lowest_friction_of_the_range():
+    base = MPCControllerConfig()
+    assert planning_config(base, None) == base
+    planned = planning_config(base, DynamicsRanges(foot_friction=(0.4, 1.0)))
+    assert planned.mpc.mu == 0.4 and planned.mpc.mu_slope_margin == SLOPE_MU_MARGIN
+    assert planning_config(base, DynamicsRanges(foot_friction=(0.9, 1.0))).mpc.mu == base.mpc.mu
+
+
+@pytest.mark.parametrize("latency_ms", [0, 5, 10, 15, 20])
+def test_the_latency_estimate_is_the_links_delay_by_the_end_of_the_preroll(latency_ms):
+    """Flat ground, the motors 10 % weak (the echo's scale is off): the estimate from the torque echo
+    is the link's delay exactly, to the control step."""
+    s = latency_ms / 1000.0
+    link = DynamicsRanges(foot_friction=(0.8, 0.8), payload_kg=(0.0, 0.0), motor_strength=(0.9, 0.9),
+                          latency_s=(s, s), sensor_noise=(1.0, 1.0))
+    cfg = EpisodeConfig(randomize=link, control_steps=1, sensing=SensingConfig(ground="truth"))
+    seen, estimates = [], []
+    run_episode("flat", resolve_params("expert", "flat"), 3, cfg, on_senses=seen.append,
+                on_control_step=lambda sim: estimates.append(seen[0].latency_s))
+    assert estimates[cfg.preroll_steps - 1] == pytest.approx(s, abs=1e-9)

@@ -161,9 +161,7 @@ def test_each_gait_walks_on_flat_ground(gait):
 
 
 @pytest.mark.parametrize("terrain", ["uphill_slope", "downhill_slope", "upward_stairs", "downward_stairs",
-                                     pytest.param("uneven_ground", marks=pytest.mark.xfail(strict=True, reason=(
-                                         "measured: falls on seed 1's draw on its own senses (benchmarks/"
-                                         "locomotion_expert.md has the 10-seed figures)")))])
+                                     "uneven_ground"])
 def test_expert_presets_cross_the_benchmark_terrains(terrain):
     from quadrupedgpt.locomotion.presets import expert_params
 

@@ -22,7 +22,7 @@ from quadrupedgpt.robot.sensors import SimSensors
 from quadrupedgpt.skills.sim_runner import SimSkillRunner, standing_sim
 from quadrupedgpt.terrain.grid import HeightGrid
 
-SHORT = EpisodeConfig(control_steps=40)
+SHORT = EpisodeConfig(control_steps=40, preroll_s=0.0)     # faults at control step k of the walk
 
 
 def at_step(k: int, fault):
@@ -47,6 +47,12 @@ def test_a_blown_up_state_is_unstable_not_a_fall_nor_a_walk():
     assert result.steps == 11 and result.per_step[10:].sum() == 0.0      # the step it happened earns nothing
     assert result.summary()["ending"] == "unstable"
     assert 0.0 <= result.distance_m < 0.5                                # the last trustworthy position
+
+
+def test_a_blow_up_while_trotting_in_place_ends_the_episode_before_the_walk():
+    result = run_episode("flat", BehaviorParams(), 0, EpisodeConfig(control_steps=40), on_control_step=at_step(5, blow_up))
+    assert result.ending == "unstable" and "huge simulator state (qvel" in result.unstable
+    assert result.steps == 0 and result.metrics["r_vxy"] == 0.0 and result.distance_m == 0.0
 
 
 def test_nan_sensor_readings_are_unstable(monkeypatch):

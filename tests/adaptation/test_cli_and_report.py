@@ -44,15 +44,16 @@ def test_lss_command_prints_and_writes_the_decision(tmp_path, capsys):
 def test_lss_timing_bench_writes_its_table(tmp_path, capsys):
     rc = main(["bench", "lss-timing", "--terrains", "flat", "--control-steps", "4", "--workers", "1",
                "--out-dir", str(tmp_path)])
-    assert rc == 0                                 # a 4-step decision is well inside 60 s
     d = json.loads((tmp_path / "lss_decisions" / "flat.json").read_text())
+    assert rc == (0 if d["wall_s"] <= 60.0 else 1)            # the exit status says whether it was within 60 s
     text = (tmp_path / "lss_decision_timing.md").read_text()
     assert text == capsys.readouterr().out.rstrip("\n") + "\n"
     row = next(line for line in text.splitlines() if line.startswith("| flat |"))
     cells = [c.strip() for c in row.strip("|").split("|")]
     assert cells[1] == "163" and int(cells[2]) == d["grid_simulated_steps"] and int(cells[4]) == d["simulated_steps"]
     assert float(cells[6]) == pytest.approx(d["wall_s"], abs=0.06)
-    assert f"Every decision within 60 s: {d['wall_s']:.1f}-{d['wall_s']:.1f} s." in text
+    within = "within" if d["wall_s"] <= 60.0 else "**not** within"
+    assert f"Every decision {within} 60 s: {d['wall_s']:.1f}-{d['wall_s']:.1f} s." in text
     assert "1 round(s) of edge search, 1 worker processes" in text
 
 

@@ -10,7 +10,10 @@ is compared with the echo ``tau_est_t`` (applied over the last step, from the jo
 The squared errors are averaged with an exponential window of ``window_s``; the lag with the smallest
 average is the estimate. The echo's scale may be off (motor strength, a current sensor's gain): the
 comparison uses the direction of the torque vector, so a uniform scale error does not move the argmin.
-Until ``window_s`` of history exists the estimate is ``prior_s``.
+Until ``warm_s`` of history exists the estimate is ``prior_s``. Trotting in place the argmin settles
+on the link's lag within about 0.15 s (0-20 ms links, flat ground); with a 20 ms link the walk's
+episodes on downhill slope seeds 0-2 fell 3/3 waiting the whole 0.4 s window (the unmodelled lag
+made the trot in place bounce), and walked 3/3 once the estimate was taken after 0.2 s.
 """
 
 from __future__ import annotations
@@ -28,10 +31,10 @@ class LatencyEstimator:
     of the previous reading and the echo of this one); ``latency_s`` the estimate."""
 
     def __init__(self, dt_s: float, torque_limits: np.ndarray, max_s: float = 0.03, window_s: float = 0.4,
-                 prior_s: float = 0.0):
-        if not dt_s > 0 or not 0 <= max_s <= 0.2 or not window_s > 0:
-            raise ConfigError(f"latency estimator needs dt_s > 0, 0 <= max_s <= 0.2, window_s > 0; "
-                              f"got {dt_s}, {max_s}, {window_s}")
+                 prior_s: float = 0.0, warm_s: float = 0.2):
+        if not dt_s > 0 or not 0 <= max_s <= 0.2 or not window_s > 0 or not 0 <= warm_s <= window_s:
+            raise ConfigError(f"latency estimator needs dt_s > 0, 0 <= max_s <= 0.2, window_s > 0, "
+                              f"0 <= warm_s <= window_s; got {dt_s}, {max_s}, {window_s}, {warm_s}")
         self.dt_s = float(dt_s)
         self.max_steps = int(round(max_s / dt_s))
         self.limits = np.asarray(torque_limits, dtype=float)
@@ -40,7 +43,7 @@ class LatencyEstimator:
         self._sent: collections.deque[MotorCommand] = collections.deque(maxlen=self.max_steps + 1)
         self._err = np.zeros(self.max_steps + 1)
         self._n = 0
-        self._warm = int(round(window_s / dt_s))
+        self._warm = int(round(warm_s / dt_s))
         self._joints: tuple[np.ndarray, np.ndarray] | None = None
 
     def record(self, command: MotorCommand) -> None:

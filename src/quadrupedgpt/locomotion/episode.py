@@ -3,7 +3,10 @@
 An episode is ``control_steps`` control steps at ``control_hz`` (250 at 50 Hz: 5 s), each of
 ``physics_steps_per_control`` physics steps at which the controller runs. The seed sets the terrain
 draw (a benchmark terrain's jittered treads, risers or slope, or the uneven ground) and the start pose
-(position within ±0.1 m, heading within ±0.3 rad).
+(position within ±0.1 m, heading within ±0.3 rad). The robot first trots in place for ``PREROLL_S``
+(outside the metric window) while its senses measure the command link's latency; the episode's
+distance, times and metrics count from the command. With varied dynamics the MPC plans with the
+range's lowest foot friction (:func:`planning_config`).
 A fall ends the episode: base below ``fall_height_m`` above the ground, tilt beyond ``fall_tilt_rad``,
 or the base touching the ground. So does a simulation that can no longer be trusted
 (:func:`~quadrupedgpt.robot.health.unstable_reason`: a MuJoCo warning, a non-finite state, sensor
@@ -14,12 +17,12 @@ the maximum episodic reward (a step after a fall or an unstable end earns nothin
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from quadrupedgpt.behavior import BehaviorParams
-from quadrupedgpt.errors import RobotError
+from quadrupedgpt.errors import ConfigError, RobotError
 from quadrupedgpt.estimation.senses import HeightFn, RobotSenses, SensingConfig
 from quadrupedgpt.locomotion.controller import Controller, VelocityCommand
 from quadrupedgpt.locomotion.mpc_controller import MPCController, MPCControllerConfig
@@ -31,6 +34,14 @@ from quadrupedgpt.robot.sim import CONTROL_DT_S, SimGo2, build_model
 from quadrupedgpt.terrain import Terrain, get_terrain
 
 DYNAMICS_STREAM = 0x44594E  # the dynamics draw's stream (beside the start pose's), "DYN"
+# trotting in place before the command, long enough for the latency estimate (live after 0.2 s):
+# walking off at once on the estimator's 0 ms prior against a 20 ms link fell within 0.6 s on downhill
+# slope seeds 0-2. Starting the gait at a standstill also walks uneven ground better (expert, nominal,
+# seeds 0-9: r_vxy 80.5 with 1 fall, against 63.8 with 2 setting off at once)
+PREROLL_S = 0.4
+# with varied dynamics the MPC plans with the lowest foot friction of the range (no more than its own
+# mu), and a foot on ground steeper than that allows with tan(slope) + this margin (MPCConfig)
+SLOPE_MU_MARGIN = 0.2
 
 
 @dataclass(frozen=True)
@@ -57,6 +68,19 @@ class EpisodeConfig:
     start_yaw_rad: float = 0.3
     # varied dynamics: drawn per episode from these ranges (the seed's own stream), or None: nominal
     randomize: DynamicsRanges | None = None
+    # before the command the robot trots in place this long (s), outside the metric window: its gait
+    # starts at a standstill and its senses measure the command link's latency before it walks
+    preroll_s: float = PREROLL_S
+
+    def __post_init__(self) -> None:
+        if isinstance(self.preroll_s, bool) or not isinstance(self.preroll_s, (int, float)) \
+                or not 0.0 <= self.preroll_s <= 5.0:
+            raise ConfigError(f"preroll_s must be a number in [0, 5] s, got {self.preroll_s!r}")
+
+    @property
+    def preroll_steps(self) -> int:
+        """Control steps of trotting in place before the command."""
+        return int(round(self.preroll_s * self.control_hz))
 
     def conditions(self) -> dict:
         """What this episode's robot could sense and was: ground, state, model, randomize."""
@@ -101,6 +125,19 @@ def episode_dynamics(seed: int, ranges: DynamicsRanges | None) -> Dynamics:
     return Dynamics() if ranges is None else ranges.draw(np.random.default_rng([seed, DYNAMICS_STREAM]))
 
 
+def planning_config(config: MPCControllerConfig, ranges: DynamicsRanges | None) -> MPCControllerConfig:
+    """The controller ``config`` as a robot deployed over the dynamics ``ranges`` runs it: its MPC
+    plans with no more friction than the lowest foot friction of the range, and a foot on ground
+    steeper than that allows with what the slope needs plus ``SLOPE_MU_MARGIN``. Nominal (``ranges``
+    None): ``config`` unchanged. Over issue 14's range (seeds 0-9 of the six benchmark terrains) this
+    took the falls from 10 to 5; a flat mu of 0.4 fell on downhill slopes, which need about 0.4."""
+    if ranges is None:
+        return config
+    mpc = config.mpc
+    margin = SLOPE_MU_MARGIN if mpc.mu_slope_margin is None else mpc.mu_slope_margin
+    return replace(config, mpc=replace(mpc, mu=min(mpc.mu, ranges.foot_friction[0]), mu_slope_margin=margin))
+
+
 def make_sim(terrain: Terrain, seed: int, params: BehaviorParams, offset_m: float = 0.1,
              yaw_rad: float = 0.3, dynamics: Dynamics = Dynamics(), source: str = "own") -> SimGo2:
     """The Go2 (model ``source``) standing on the terrain's start platform, moved by ``seed`` within
@@ -132,7 +169,8 @@ def run_episode(terrain: Terrain | str, params: BehaviorParams, seed: int = 0,
                          noise_scale=dynamics.sensor_noise)
     try:
         if controller_factory is None:
-            ctrl = MPCController(config.controller or MPCControllerConfig(), ground_height=senses.ground_height,
+            ctrl = MPCController(planning_config(config.controller or MPCControllerConfig(), config.randomize),
+                                 ground_height=senses.ground_height,
                                  joint_damping=sim.joint_damping, speed_limit=senses.speed_limit)
         else:
             ctrl = controller_factory(senses.ground_height)
@@ -147,34 +185,53 @@ def run_episode(terrain: Terrain | str, params: BehaviorParams, seed: int = 0,
         senses.close()
 
 
+def _control_step(sim: SimGo2, senses: RobotSenses, ctrl: Controller, cmd: VelocityCommand,
+                  params: BehaviorParams, sensed, substeps: int):
+    """One control step (``substeps`` controller periods); returns the sensed state and why the
+    simulation stopped being trustworthy (None: it did not)."""
+    for _ in range(substeps):
+        unstable = unstable_reason(sim.data, sensed)     # a controller fed NaN may never return
+        if unstable is not None:
+            return sensed, unstable
+        try:
+            out = ctrl.compute(sensed, cmd, params)
+            sim.apply_command(out)
+            sim.step()
+            sensed = senses.observe(out)
+        except RobotError as exc:             # a motor command or a sensor reading not finite
+            return sensed, str(exc)
+        if hasattr(ctrl, "latency_s"):
+            ctrl.latency_s = senses.latency_s
+    return sensed, unstable_reason(sim.data)
+
+
 def _walk(sim: SimGo2, senses: RobotSenses, ctrl: Controller, terrain: Terrain, params: BehaviorParams,
           seed: int, config: EpisodeConfig, dynamics: Dynamics,
           on_control_step: Callable[[SimGo2], None] | None) -> EpisodeResult:
     substeps = max(1, int(round(1.0 / (config.control_hz * sim.control_dt_s))))
     cmd = config.command
     cmd_arr = cmd.as_array()
-    state = sim.state()                      # the truth: the judge's
     sensed = senses.state
-    start_x = state.base_pos[0]
     per_step = np.zeros((config.control_steps, len(METRICS)))
     fell, reason, steps, at_edge, edge_time, unstable = False, None, 0, False, None, None
+    standing = VelocityCommand()
+    for _ in range(config.preroll_steps):          # trot in place: the senses measure the link
+        sensed, unstable = _control_step(sim, senses, ctrl, standing, params, sensed, substeps)
+        if unstable is not None:
+            break
+        if on_control_step is not None:
+            on_control_step(sim)
+        reason = _fall_reason(sim, sim.state(), terrain, config)
+        if reason is not None:
+            fell = True
+            break
+    state = sim.state()                      # the truth: the judge's
+    start_x = state.base_pos[0]
     good = state                       # the last state read from a trustworthy simulation
-    for k in range(config.control_steps + config.crossing_steps):
-        for _ in range(substeps):
-            unstable = unstable_reason(sim.data, sensed)     # a controller fed NaN may never return
-            if unstable is not None:
-                break
-            try:
-                out = ctrl.compute(sensed, cmd, params)
-                sim.apply_command(out)
-                sim.step()
-                sensed = senses.observe(out)
-            except RobotError as exc:             # a motor command or a sensor reading not finite
-                unstable = str(exc)
-                break
-            if hasattr(ctrl, "latency_s"):
-                ctrl.latency_s = senses.latency_s
-        unstable = unstable or unstable_reason(sim.data)
+    t0 = sim.time_s
+    walk_steps = 0 if fell or unstable else config.control_steps + config.crossing_steps
+    for k in range(walk_steps):
+        sensed, unstable = _control_step(sim, senses, ctrl, cmd, params, sensed, substeps)
         if unstable is not None:
             if k < config.control_steps:
                 per_step[k:] = 0.0
@@ -196,7 +253,7 @@ def _walk(sim: SimGo2, senses: RobotSenses, ctrl: Controller, terrain: Terrain, 
                 per_step[k] = 0.0
             break
         if edge_time is None and state.base_pos[0] - start_x >= terrain.edge_distance_m:
-            edge_time = sim.time_s
+            edge_time = sim.time_s - t0
             if config.stop_at_edge and in_window:
                 at_edge = True
                 break
@@ -207,7 +264,7 @@ def _walk(sim: SimGo2, senses: RobotSenses, ctrl: Controller, terrain: Terrain, 
     metrics = {name: float(per_step[:, i].sum() / denom * 100) for i, name in enumerate(METRICS)}
     crossed = edge_time is not None
     return EpisodeResult(terrain.name or type(terrain).__name__, params.to_dict(), seed, steps, fell, reason,
-                         distance, crossed, metrics, per_step[:steps], sim.time_s, edge_time,
+                         distance, crossed, metrics, per_step[:steps], sim.time_s - t0, edge_time,
                          config.conditions(), dynamics.to_dict(), unstable)
 
 
