@@ -94,8 +94,8 @@ def test_the_robot_measures_a_20_ms_link_trotting_in_place_before_it_walks():
     for seed in (0, 1, 2):
         terrain = get_terrain("downhill_slope", seed=seed)
         seen, estimates = [], []
-        r = run_episode(terrain, resolve_params("expert", benchmark_like(terrain)), seed, cfg,
-                        on_senses=seen.append, on_control_step=lambda sim: estimates.append(seen[0].latency_s))
+        r = run_episode(terrain, resolve_params("expert", benchmark_like(terrain)), seed, cfg, on_senses=seen.append,
+                        on_control_step=lambda sim, seen=seen, estimates=estimates: estimates.append(seen[0].latency_s))
         assert estimates[8] == 0.0
         assert estimates[cfg.preroll_steps - 1] == pytest.approx(0.02)
         assert not r.fell and r.metrics["r_vxy"] > 75, seed

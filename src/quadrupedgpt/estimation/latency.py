@@ -43,7 +43,7 @@ class LatencyEstimator:
         self._sent: collections.deque[MotorCommand] = collections.deque(maxlen=self.max_steps + 1)
         self._err = np.zeros(self.max_steps + 1)
         self._n = 0
-        self._warm = int(round(warm_s / dt_s))
+        self._warm = round(warm_s / dt_s)
         self._joints: tuple[np.ndarray, np.ndarray] | None = None
 
     def record(self, command: MotorCommand) -> None:

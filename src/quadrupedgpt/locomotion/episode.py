@@ -80,7 +80,7 @@ class EpisodeConfig:
     @property
     def preroll_steps(self) -> int:
         """Control steps of trotting in place before the command."""
-        return int(round(self.preroll_s * self.control_hz))
+        return round(self.preroll_s * self.control_hz)
 
     def conditions(self) -> dict:
         """What this episode's robot could sense and was: ground, state, model, randomize."""
