@@ -12,53 +12,19 @@ torch = pytest.importorskip("torch")
 transformers = pytest.importorskip("transformers")
 
 from quadrupedgpt.errors import PerceptionError
-from quadrupedgpt.perception.clipseg import ENV_VAR, ClipSegSegmenter, resolve_weights_dir
+from quadrupedgpt.perception.clipseg import (
+    ENV_VAR,
+    ClipSegSegmenter,
+    resolve_weights_dir,
+    save_random_clipseg,
+)
 from quadrupedgpt.perception.frame import CameraIntrinsics, RGBDFrame
 from quadrupedgpt.perception.segmenter import make_segmenter
 
 
-def _byte_vocab() -> dict[str, int]:
-    """GPT-2/CLIP byte-to-unicode characters, each alone and with CLIP's end-of-word marker."""
-    bs = list(range(ord("!"), ord("~") + 1)) + list(range(ord("¡"), ord("¬") + 1)) + list(range(ord("®"), 256))
-    cs, n = bs[:], 0
-    for b in range(256):
-        if b not in bs:
-            bs.append(b)
-            cs.append(256 + n)
-            n += 1
-    vocab = {"<|startoftext|>": 0, "<|endoftext|>": 1}
-    for suffix in ("", "</w>"):
-        for c in cs:
-            vocab.setdefault(chr(c) + suffix, len(vocab))
-    return vocab
-
-
 @pytest.fixture(scope="module")
 def tiny_dir(tmp_path_factory) -> Path:
-    from transformers import (
-        CLIPSegConfig,
-        CLIPSegForImageSegmentation,
-        CLIPSegProcessor,
-        CLIPTokenizer,
-        ViTImageProcessor,
-    )
-    vocab = _byte_vocab()
-    cfg = CLIPSegConfig(
-        text_config={"vocab_size": len(vocab), "hidden_size": 16, "intermediate_size": 32, "num_hidden_layers": 2,
-                     "num_attention_heads": 2, "max_position_embeddings": 32, "bos_token_id": 0,
-                     "eos_token_id": 1, "pad_token_id": 1},
-        vision_config={"hidden_size": 16, "intermediate_size": 32, "num_hidden_layers": 2, "num_attention_heads": 2,
-                       "image_size": 32, "patch_size": 8},
-        projection_dim=16, reduce_dim=8, extract_layers=[0, 1], decoder_num_attention_heads=2,
-        decoder_intermediate_size=16)
-    torch.manual_seed(0)
-    model = CLIPSegForImageSegmentation(cfg).eval()
-    processor = CLIPSegProcessor(image_processor=ViTImageProcessor(size={"height": 32, "width": 32}),
-                                 tokenizer=CLIPTokenizer(vocab=vocab, merges=[]))
-    path = tmp_path_factory.mktemp("tiny_clipseg")
-    model.save_pretrained(path)
-    processor.save_pretrained(path)
-    return path
+    return save_random_clipseg(tmp_path_factory.mktemp("tiny_clipseg"), "tiny")
 
 
 def _frame(h: int = 36, w: int = 50) -> RGBDFrame:
@@ -109,3 +75,16 @@ def test_bad_images_and_thresholds_are_rejected(tiny_dir) -> None:
         seg.segment(bad, ["bed"])
     with pytest.raises(PerceptionError, match="threshold"):
         ClipSegSegmenter(tiny_dir, threshold=1.5)
+
+
+def test_the_vision_encoder_runs_once_per_frame_for_every_prompt(tiny_dir) -> None:
+    seg = ClipSegSegmenter(tiny_dir)
+    seg.load()
+    calls = []
+    hook = seg._model.clip.vision_model.register_forward_hook(
+        lambda module, args, out: calls.append(out.last_hidden_state.shape[0]))
+    try:
+        seg.probabilities(_frame().rgb, ["blue clothes", "bed", "grass", "a very long name for a sofa"])
+    finally:
+        hook.remove()
+    assert calls == [1]          # one pass over one image, not one per (image, prompt) pair

@@ -93,11 +93,21 @@ class ClipSegSegmenter:
         names = list(names)
         if not names:
             return np.zeros((0, *rgb.shape[:2]), np.float32)
-        inputs = self._processor(text=names, images=[rgb] * len(names), padding=True, return_tensors="pt")
-        inputs = {k: v.to(self.device) for k, v in inputs.items()}
+        model = self._model
+        text = self._processor(text=names, padding=True, return_tensors="pt")
+        image = self._processor(images=[rgb], return_tensors="pt")
         with torch.no_grad():
-            logits = self._model(**inputs).logits
-        logits = logits.reshape(len(names), 1, *logits.shape[-2:]).float()
+            # the frozen CLIP vision encoder once for the frame (CLIPSegForImageSegmentation.forward runs
+            # it once per (image, prompt) pair), its extracted layers shared by every prompt's decoder pass
+            vision = model.clip.get_image_features(pixel_values=image["pixel_values"].to(self.device),
+                                                   output_hidden_states=True)
+            n = len(names)
+            activations = [vision.hidden_states[i + 1].expand(n, -1, -1) for i in model.extract_layers]
+            conditional = model.get_conditional_embeddings(
+                batch_size=n, input_ids=text["input_ids"].to(self.device),
+                attention_mask=text["attention_mask"].to(self.device))
+            logits = model.decoder(activations, conditional).logits
+        logits = logits.reshape(n, 1, *logits.shape[-2:]).float()
         probs = F.interpolate(torch.sigmoid(logits), size=rgb.shape[:2], mode="bilinear", align_corners=False)
         return probs[:, 0].cpu().numpy().astype(np.float32)
 
@@ -106,3 +116,60 @@ class ClipSegSegmenter:
         names = check_names(names)
         probs = self.probabilities(check_rgb(frame), names)
         return {n: p >= self.threshold for n, p in zip(names, probs, strict=True)}
+
+
+def _byte_vocab() -> dict[str, int]:
+    """GPT-2/CLIP byte-to-unicode characters, each alone and with CLIP's end-of-word marker."""
+    bs = list(range(ord("!"), ord("~") + 1)) + list(range(ord("¡"), ord("¬") + 1)) + list(range(ord("®"), 256))
+    cs, n = bs[:], 0
+    for b in range(256):
+        if b not in bs:
+            bs.append(b)
+            cs.append(256 + n)
+            n += 1
+    vocab = {"<|startoftext|>": 0, "<|endoftext|>": 1}
+    for suffix in ("", "</w>"):
+        for c in cs:
+            vocab.setdefault(chr(c) + suffix, len(vocab))
+    return vocab
+
+
+def save_random_clipseg(path: str | os.PathLike, size: str = "tiny", seed: int = 0) -> Path:
+    """Write a random-weight CLIPSeg and its processor to ``path`` (nothing is downloaded): a byte-level
+    tokenizer with no merges and either a ``tiny`` model (16-wide, 32 x 32 input) for tests or one of
+    the ``real`` size (CIDAS/clipseg-rd64-refined's shape: ViT-B/16 at 352 x 352, 12 layers, reduce_dim
+    64) for cost measurements. Its masks mean nothing; its arithmetic is the real model's."""
+    import torch
+    from transformers import (
+        CLIPSegConfig,
+        CLIPSegForImageSegmentation,
+        CLIPSegProcessor,
+        CLIPTokenizer,
+        ViTImageProcessor,
+    )
+
+    vocab = _byte_vocab()
+    text = {"vocab_size": len(vocab), "bos_token_id": 0, "eos_token_id": 1, "pad_token_id": 1}
+    if size == "tiny":
+        cfg = CLIPSegConfig(
+            text_config={**text, "hidden_size": 16, "intermediate_size": 32, "num_hidden_layers": 2,
+                         "num_attention_heads": 2, "max_position_embeddings": 32},
+            vision_config={"hidden_size": 16, "intermediate_size": 32, "num_hidden_layers": 2,
+                           "num_attention_heads": 2, "image_size": 32, "patch_size": 8},
+            projection_dim=16, reduce_dim=8, extract_layers=[0, 1], decoder_num_attention_heads=2,
+            decoder_intermediate_size=16)
+        side = 32
+    elif size == "real":
+        cfg = CLIPSegConfig(text_config=text, vision_config={"image_size": 352, "patch_size": 16},
+                            extract_layers=[3, 6, 9], reduce_dim=64)
+        side = 352
+    else:
+        raise PerceptionError(f"random CLIPSeg size must be 'tiny' or 'real', got {size!r}")
+    torch.manual_seed(seed)
+    model = CLIPSegForImageSegmentation(cfg).eval()
+    processor = CLIPSegProcessor(image_processor=ViTImageProcessor(size={"height": side, "width": side}),
+                                 tokenizer=CLIPTokenizer(vocab=vocab, merges=[]))
+    path = Path(path)
+    model.save_pretrained(path)
+    processor.save_pretrained(path)
+    return path
