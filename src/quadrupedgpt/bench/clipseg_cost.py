@@ -25,13 +25,13 @@ NAMES = ["bed", "grass", "blue clothes", "red clothes", "sofa", "table", "chair"
 
 def _per_pair(seg, rgb: np.ndarray, names: list[str]) -> np.ndarray:
     import torch
-    import torch.nn.functional as F
+
+    from quadrupedgpt.perception.clipseg import probabilities_from_logits
 
     inputs = seg._processor(text=names, images=[rgb] * len(names), padding=True, return_tensors="pt")
     with torch.no_grad():
         logits = seg._model(**inputs).logits
-    logits = logits.reshape(len(names), 1, *logits.shape[-2:]).float()
-    return F.interpolate(torch.sigmoid(logits), size=rgb.shape[:2], mode="bilinear", align_corners=False)[:, 0].numpy()
+    return probabilities_from_logits(logits, len(names), rgb.shape[:2])
 
 
 def measure(n_names: int, repeats: int, threads: int) -> dict:

@@ -170,6 +170,7 @@ class ConvexMPC:
         g = 2e3 * BtL @ err
         if normals is None:
             C = self._C[: 4 * len(cols), : 3 * len(cols)]
+            mu = np.full(len(cols), self._mu)
         else:
             ns = np.broadcast_to(normals, (n, 4, 3))[steps, feet]
             mu = slope_mu(ns, cfg.mu, cfg.mu_slope_margin)
@@ -177,8 +178,7 @@ class ConvexMPC:
             C = np.zeros((4 * len(cols), nv))
             rows = np.arange(4 * len(cols)).reshape(-1, 4)
             C[rows[:, :, None], (3 * np.arange(len(cols)))[:, None, None] + np.arange(3)] = pyramids
-        mu_box = self._mu if normals is None else mu
-        box = np.broadcast_to(mu_box, len(cols))[:, None] * cfg.f_max_n
+        box = mu * cfg.f_max_n          # each force's tangential box: its own foot's mu
         lo = np.column_stack([-box, -box, np.full(len(cols), cfg.f_min_n)]).reshape(-1)
         hi = np.column_stack([box, box, np.full(len(cols), cfg.f_max_n)]).reshape(-1)
         qp = proxqp.dense.QP(nv, 0, C.shape[0], True)

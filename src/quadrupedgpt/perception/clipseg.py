@@ -43,6 +43,17 @@ def resolve_weights_dir(weights_dir: str | os.PathLike | None) -> Path:
     return path
 
 
+def probabilities_from_logits(logits: Any, n: int, shape: tuple[int, int]) -> np.ndarray:
+    """(n, H, W) float32 sigmoid of CLIPSeg's logit maps (n, h, w) (or (h, w) for one prompt), resized
+    bilinearly to the image's ``shape``."""
+    import torch
+    import torch.nn.functional as F
+
+    logits = logits.reshape(n, 1, *logits.shape[-2:]).float()
+    probs = F.interpolate(torch.sigmoid(logits), size=shape, mode="bilinear", align_corners=False)
+    return probs[:, 0].cpu().numpy().astype(np.float32)
+
+
 class ClipSegSegmenter:
     """The CLIPSeg backend of :class:`~quadrupedgpt.perception.segmenter.Segmenter`; the model is
     loaded on the first call (or by :meth:`load`), not in the constructor."""
@@ -87,7 +98,6 @@ class ClipSegSegmenter:
     def probabilities(self, rgb: np.ndarray, names: Sequence[str]) -> np.ndarray:
         """(len(names), H, W) float32 probabilities in [0, 1] for an (H, W, 3) uint8 image."""
         import torch
-        import torch.nn.functional as F
 
         self.load()
         names = list(names)
@@ -107,9 +117,7 @@ class ClipSegSegmenter:
                 batch_size=n, input_ids=text["input_ids"].to(self.device),
                 attention_mask=text["attention_mask"].to(self.device))
             logits = model.decoder(activations, conditional).logits
-        logits = logits.reshape(n, 1, *logits.shape[-2:]).float()
-        probs = F.interpolate(torch.sigmoid(logits), size=rgb.shape[:2], mode="bilinear", align_corners=False)
-        return probs[:, 0].cpu().numpy().astype(np.float32)
+        return probabilities_from_logits(logits, n, rgb.shape[:2])
 
     def segment(self, frame: RGBDFrame, names: Sequence[str]) -> dict[str, np.ndarray]:
         """``{name: probability >= threshold}`` for each distinct name."""
