@@ -120,6 +120,15 @@ class ElevationMap:
         self.origin_rc = (r0, c0)
         self._invalidate()
 
+    def clear(self) -> None:
+        """Forget every cell (the map's position stays): what a robot does when its pose estimate was
+        lost, e.g. rolling over after a fall, so that no cell stays registered at the old pose."""
+        self.height[:] = np.nan
+        self.variance[:] = np.inf
+        self.time_s[:] = np.nan
+        self.assumed[:] = False
+        self._invalidate()
+
     # -- fusion ----------------------------------------------------------------------------------
     def fuse_points(self, points: np.ndarray, variance: np.ndarray | float, time_s: float) -> FusionCounts:
         """Fuse world points ``(N, 3)`` (m) with height variances ``(N,)`` (m^2; or one for all) taken

@@ -83,6 +83,12 @@ class ElevationMapper:
         self.contacts = feet - np.array([0.0, 0.0, FOOT_RADIUS_M])
         self._assume_start_area(time_s)
 
+    def restart(self, foot_pos: np.ndarray, base_to_world: np.ndarray, time_s: float) -> None:
+        """Forget the whole map and :meth:`start` again where the robot stands (after its pose estimate
+        was re-anchored: the old cells were registered at a pose that no longer holds)."""
+        self.map.clear()
+        self.start(foot_pos, base_to_world, time_s)
+
     def _assume_start_area(self, time_s: float) -> None:
         x0, y0, yaw = self._start
         cfg = self.config

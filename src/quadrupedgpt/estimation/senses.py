@@ -94,6 +94,30 @@ class WatchConfig:
 
 
 @dataclass(frozen=True)
+class FallConfig:
+    """When the senses take the robot for fallen and when for back on its feet (rad, s).
+
+    Down: the estimated tilt (the body's z axis from vertical) above ``down_tilt_rad`` (the fall
+    judges' threshold: a Go2 stepping off a bed pitches past 0.8 rad and walks on), or a skill that
+    rights the robot says so (:meth:`RobotSenses.mark_down`: stand_up from a side). While down the
+    elevation map takes nothing (a rolling camera and feet pressed on anything would write the ground
+    at a pose the odometry no longer knows). Up again: tilt under ``upright_tilt_rad`` with all four
+    feet in contact for ``settle_s``; then the odometry restarts at rest there, its height put back on
+    the ground the feet last stood on, and the map starts afresh about the feet
+    (:meth:`~quadrupedgpt.estimation.state.StateEstimator.reanchor`,
+    :meth:`~quadrupedgpt.estimation.elevation_mapper.ElevationMapper.restart`). The horizontal position
+    keeps whatever error the roll gave it: nothing a Go2 senses can tell it where it rolled to."""
+
+    down_tilt_rad: float = 1.0
+    upright_tilt_rad: float = 0.2
+    settle_s: float = 0.3
+
+    def __post_init__(self) -> None:
+        if not (0 < self.upright_tilt_rad < self.down_tilt_rad < np.pi and self.settle_s >= 0):
+            raise ConfigError("FallConfig needs 0 < upright_tilt_rad < down_tilt_rad < pi and settle_s >= 0")
+
+
+@dataclass(frozen=True)
 class SensingConfig:
     """Which senses the controller gets, and theirs settings."""
 
@@ -109,6 +133,7 @@ class SensingConfig:
     # default gyro bias walking on flat ground, the height estimate 0.6 m in 19 s)
     imu_quat: bool = True
     watch: WatchConfig = field(default_factory=WatchConfig)
+    fall: FallConfig = field(default_factory=FallConfig)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "ground", parse_mode(Ground, self.ground, "ground"))
@@ -146,6 +171,9 @@ class RobotSenses:
         self.events: list[str] = []        # what the senses noticed (once each): see the module docstring
         self._depth_s = -np.inf            # the time of the last usable depth frame
         self._patch = np.array([(a, b) for a in config.watch.ahead_m for b in config.watch.across_m])
+        self.down = False                  # fallen by the estimated tilt (FallConfig), until back on its feet
+        self.reanchors = 0                 # how often the odometry and the map restarted after a fall
+        self._feet_z = 0.0                 # the height the feet last stood at, upright (odometry frame)
 
     @property
     def ground_height(self) -> HeightFn | None:
@@ -191,6 +219,7 @@ class RobotSenses:
         estimate = self.estimator.reset(reading, base_pos=truth.base_pos, yaw_rad=float(truth.rpy[2]))
         self.state = truth if self.cfg.state is StateSource.TRUTH else estimate
         self._steps = 0
+        self.down, self._feet_z = False, float(np.mean(estimate.foot_pos[:, 2]))
         if self.mapper is not None:
             self.mapper.start(self.state.foot_pos, _pose(self.state), self.state.time_s)
             self._depth(reading.q)
@@ -202,15 +231,40 @@ class RobotSenses:
         reading = self.sensors.read()
         self.latency.record(sent)
         self.latency.update(reading.q, reading.dq, reading.tau_est)
-        estimate = self.estimator.update(reading)
+        estimate = self._watch_fall(self.estimator.update(reading), reading)
         self.state = self.sim.state() if self.cfg.state is StateSource.TRUTH else estimate
         self._steps += 1
-        if self.mapper is not None:
+        if self.mapper is not None and not self.down:
             s = self.state
             self.mapper.add_feet(s.foot_pos, s.foot_contact, s.time_s, s.foot_vel)
             if self._steps % self._depth_every == 0:
                 self._depth(reading.q)
         return self.state
+
+    def mark_down(self, why: str) -> None:
+        """Take the robot for fallen from now until it is back on its feet (:class:`FallConfig`)."""
+        if not self.down:
+            self.down = True
+            self._note(f"fallen ({why}): the map stops and the odometry restarts once the robot is on its feet")
+
+    def _watch_fall(self, estimate: RobotState, reading) -> RobotState:
+        """Track falls and returns to the feet (:class:`FallConfig`); returns the estimate, re-anchored
+        at the moment the robot is back on its feet."""
+        f = self.cfg.fall
+        tilt = float(np.arccos(np.clip(estimate.base_rot[2, 2], -1.0, 1.0)))
+        if not self.down:
+            if tilt > f.down_tilt_rad:
+                self.mark_down(f"tilted {tilt:.2f} rad")
+            elif np.count_nonzero(estimate.foot_contact) >= 2:
+                self._feet_z = float(np.median(estimate.foot_pos[estimate.foot_contact, 2]))
+            return estimate
+        if tilt < f.upright_tilt_rad and np.all(self.estimator.odometry.stance_s >= f.settle_s):
+            estimate = self.estimator.reanchor(reading, self._feet_z)
+            self.down = False
+            self.reanchors += 1
+            if self.mapper is not None:
+                self.mapper.restart(estimate.foot_pos, _pose(estimate), estimate.time_s)
+        return estimate
 
     def _depth(self, q: np.ndarray) -> None:
         """Render and fuse a depth frame, unless the camera delivers nothing usable (then the map keeps

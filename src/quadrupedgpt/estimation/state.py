@@ -127,6 +127,29 @@ class StateEstimator:
         self.odometry.contacts(last.foot_force[None], 0.0)
         return self._state(last, rate, foot_rel, foot_vel, jac, joint_bias)
 
+    def reanchor(self, reading: SensorReading, feet_z: float) -> RobotState:
+        """Restart the leg odometry at rest where the robot stands now: the horizontal position, the
+        attitude and the gyro bias stay, the base height is set so that the feet's mean height is
+        ``feet_z`` (odometry frame). For a robot back on its feet after a fall, whose odometry ran
+        without trustworthy contacts while it rolled (its height estimate was off by 0.6 m in the
+        example task after a righting roll); see ``RobotSenses``."""
+        if self._time_s is None:
+            raise RobotError("StateEstimator.reanchor before reset: call reset with the start pose first")
+        check_reading(reading)
+        if not np.isfinite(feet_z):
+            raise RobotError(f"reanchor needs a finite feet height, got {feet_z!r}")
+        rate = np.asarray(reading.gyro, dtype=float) - self.attitude.bias[0]
+        foot_rel, foot_vel, _, jac, joint_bias = self.kin.compute(self.attitude.quat[0], rate, reading.q,
+                                                                  reading.dq)
+        pos = self.odometry.base_pos[0].copy()
+        pos[2] = float(feet_z) - float(np.mean(foot_rel[:, 2]))
+        self.odometry.reset(pos[None], foot_rel[None])
+        self._accel_lin = np.zeros((1, 3))
+        self._prev_vel = np.zeros((1, 3))
+        self._time_s = float(reading.time_s)
+        self.odometry.contacts(np.asarray(reading.foot_force, dtype=float)[None], 0.0)
+        return self._state(reading, rate, foot_rel, foot_vel, jac, joint_bias)
+
     def update(self, reading: SensorReading) -> RobotState:
         """Fold in one reading (the next physics step) and return the estimated state."""
         if self._time_s is None:

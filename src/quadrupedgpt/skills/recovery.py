@@ -111,6 +111,8 @@ def recover(r: SimSkillRunner, cfg: RecoveryConfig = RecoveryConfig()) -> tuple[
     """Right the robot and stand it up. Returns the outcome (``ok`` when it ended standing, by the
     runner's posture thresholds; the caller applies its own stricter check) and the final measurement."""
     t0 = r.sim.time_s
+    if r.senses is not None:          # the estimate restarts once the robot is on its feet
+        r.senses.mark_down("stand_up rights the robot")
     moves: list[dict[str, object]] = []
     logs: list[MotionLog] = []
     stands = 0
