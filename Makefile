@@ -14,10 +14,11 @@ $(BIN)/quadrupedgpt: pyproject.toml
 	touch $@
 
 # Test dependencies: pytest, Ray (executor tests, a local two-node cluster), rerun-sdk (the recording is
-# opened and checked), and the optional backends whose code the tests drive on tiny local models.
+# opened and checked), the optional backends whose code the tests drive on tiny local models, and the Go2's
+# DDS binding (the sim bridge's loopback tests).
 # torch is pinned to the CPU build that this project's machines hold.
 $(VENV)/.test-deps: $(BIN)/quadrupedgpt
-	$(BIN)/pip install -q "torch==2.13.0" -e ".[dev,ray,embeddings,clipseg,rerun]"
+	$(BIN)/pip install -q "torch==2.13.0" -e ".[dev,ray,embeddings,clipseg,rerun,go2]"
 	touch $@
 
 install: $(BIN)/quadrupedgpt

@@ -9,6 +9,7 @@ import pytest
 from go2_fakes import FakeGo2
 
 from quadrupedgpt.errors import RobotError, SkillError
+from quadrupedgpt.robot.go2_dds.transport import cyclonedds_available
 from quadrupedgpt.robot.go2_real import Go2RealConfig, RealGo2
 from quadrupedgpt.robot.sport_state import SportState
 from quadrupedgpt.robot.unitree_sdk import load_sdk, sdk_available
@@ -163,7 +164,9 @@ def test_missing_sdk_explains_the_install():
     text = str(err.value)
     assert "b2" in text and "CYCLONEDDS_HOME" in text and "unitree_sdk2_python" in text
     with pytest.raises(RobotError, match="not installed"):
-        RealGo2.connect(Go2RealConfig(network_interface="eth0"))
+        RealGo2.connect(Go2RealConfig(network_interface="eth0", backend="unitree_sdk2py"))
+    with pytest.raises(RobotError, match="unknown Go2 backend 'ros'; allowed: dds, unitree_sdk2py"):
+        RealGo2.connect(Go2RealConfig(backend="ros"))
 
 
 def test_watchdog_thread_damps_on_real_time_state_loss():
@@ -215,5 +218,14 @@ def test_first_contact_cli_reads_state_then_asks_before_moving(capsys):
 def test_first_contact_cli_without_sdk_exits_2(capsys):
     from quadrupedgpt.skills.real_cli import main
 
-    assert main(["--iface", "eth0"]) == 2
+    assert main(["--iface", "eth0", "--backend", "unitree_sdk2py"]) == 2
     assert "unitree_sdk2_python" in capsys.readouterr().err
+
+
+@pytest.mark.skipif(not cyclonedds_available(), reason="cyclonedds (the [go2] extra) is not installed")
+def test_first_contact_cli_on_a_missing_interface_exits_2(capsys):
+    from quadrupedgpt.skills.real_cli import main
+
+    assert main(["--iface", "nosuchnic0"]) == 2
+    err = capsys.readouterr().err
+    assert "could not open DDS domain 0 on interface 'nosuchnic0'" in err and "interfaces here:" in err

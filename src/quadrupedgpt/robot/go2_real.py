@@ -1,4 +1,9 @@
-"""A real Unitree Go2 through its sport-mode service (``unitree_sdk2py``'s ``SportClient``), with safety.
+"""A real Unitree Go2 through its sport-mode service, with safety.
+
+Two links reach the robot's DDS interface, chosen by :attr:`Go2RealConfig.backend` (:data:`BACKENDS`):
+``"dds"`` (the default) is the project's own message types and sport client on the ``cyclonedds``
+binding (:mod:`quadrupedgpt.robot.go2_dds`, the ``[go2]`` extra); ``"unitree_sdk2py"`` is Unitree's SDK.
+Both reach the same ``RealGo2``: one safety implementation whatever the link.
 
 The Go2's onboard controller walks; this class sends it body velocities (``Move(vx, vy, wz)``, as the
 paper's real-world navigation did) and whole-body motions (StandUp, Sit, Hello, …), and reads its state
@@ -27,11 +32,11 @@ from typing import TYPE_CHECKING, Any, Protocol
 from quadrupedgpt.errors import RobotError
 from quadrupedgpt.locomotion.controller import VelocityCommand
 from quadrupedgpt.robot.base import RobotState
+from quadrupedgpt.robot.go2_dds.sport_api import SPORT_STATE_TOPIC
 from quadrupedgpt.robot.sport_state import SportState
-from quadrupedgpt.robot.unitree_sdk import SPORT_STATE_TOPIC, load_sdk
 
 if TYPE_CHECKING:
-    from typing_extensions import Self
+    from typing import Self
 
 log = logging.getLogger(__name__)
 MOTIONS = ("StandUp", "StandDown", "Sit", "RiseSit", "Hello", "Stretch", "Damp", "RecoveryStand",
@@ -41,10 +46,12 @@ MOTIONS = ("StandUp", "StandDown", "Sit", "RiseSit", "Hello", "Stretch", "Damp",
 @dataclass(frozen=True)
 class Go2RealConfig:
     """Connection and safety settings. ``network_interface``: the PC's Ethernet port wired to the robot
-    (e.g. ``eth0``; None lets CycloneDDS choose). Velocity limits are deliberately below the Go2's own."""
+    (e.g. ``eth0``, ``lo`` for ``quadrupedgpt sim-bridge`` on this computer; None lets CycloneDDS
+    choose); ``backend``: a key of :data:`BACKENDS`. Velocity limits are deliberately below the Go2's own."""
 
     network_interface: str | None = None
     domain_id: int = 0
+    backend: str = "dds"
     max_vx_mps: float = 0.6
     max_vy_mps: float = 0.3
     max_wz_rps: float = 1.0
@@ -80,19 +87,13 @@ class RealGo2:
 
     @classmethod
     def connect(cls, config: Go2RealConfig = Go2RealConfig()) -> RealGo2:
-        """Open DDS on the configured interface, start the sport client and the state subscriber, wait
-        for the first state message, start the watchdog."""
-        sdk = load_sdk()
-        if config.network_interface:
-            sdk.ChannelFactoryInitialize(config.domain_id, config.network_interface)
-        else:
-            sdk.ChannelFactoryInitialize(config.domain_id)
-        client = sdk.SportClient()
-        client.SetTimeout(config.rpc_timeout_s)
-        client.Init()
+        """Open the configured link (:data:`BACKENDS`) on the configured interface, subscribe to the
+        state, wait for the first state message, start the watchdog."""
+        if config.backend not in BACKENDS:
+            raise RobotError(f"unknown Go2 backend {config.backend!r}; allowed: {', '.join(BACKENDS)}")
+        client, subscribe = BACKENDS[config.backend](config)
         robot = cls(client, config)
-        robot._subscriber = sdk.ChannelSubscriber(SPORT_STATE_TOPIC, sdk.SportModeState_)
-        robot._subscriber.Init(robot.on_state_msg, 10)
+        robot._subscriber = subscribe(robot.on_state_msg)
         robot.wait_for_state(config.first_state_timeout_s)
         robot.start_watchdog()
         return robot
@@ -222,3 +223,20 @@ class RealGo2:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def _dds_link(config: Go2RealConfig) -> tuple[SportClientLike, Callable[[Callable[[Any], None]], Any]]:
+    from quadrupedgpt.robot.go2_dds.sport_client import open_sport_link
+
+    return open_sport_link(config.network_interface, config.domain_id, config.rpc_timeout_s)
+
+
+def _sdk_link(config: Go2RealConfig) -> tuple[SportClientLike, Callable[[Callable[[Any], None]], Any]]:
+    from quadrupedgpt.robot.unitree_sdk import open_sdk_link
+
+    return open_sdk_link(config.network_interface, config.domain_id, config.rpc_timeout_s)
+
+
+#: backend name -> the function that opens its sport client and its state subscription
+BACKENDS: dict[str, Callable[[Go2RealConfig], tuple[SportClientLike, Callable[[Callable[[Any], None]], Any]]]] = {
+    "dds": _dds_link, "unitree_sdk2py": _sdk_link}

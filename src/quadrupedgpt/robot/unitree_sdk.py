@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from quadrupedgpt.errors import RobotError
+from quadrupedgpt.robot.go2_dds.sport_api import SPORT_STATE_TOPIC
 
 INSTALL_HELP = """\
 The real Go2 needs Unitree's Python SDK (module unitree_sdk2py) and the CycloneDDS 0.10 Python binding.
@@ -33,9 +34,6 @@ pin cyclonedds==0.10.2 has no wheel for Python 3.11. Install both from source in
   pip install "quadrupedgpt[go2]"
 
 See docs/real_robot.md for the network setup and safety notes."""
-
-SPORT_STATE_TOPIC = "rt/sportmodestate"
-
 
 @dataclass(frozen=True)
 class UnitreeSDK:
@@ -64,3 +62,23 @@ def load_sdk() -> UnitreeSDK:
         raise RobotError(f"unitree_sdk2py is installed but does not import ({err}).\n" + INSTALL_HELP) from err
     return UnitreeSDK(channel.ChannelFactoryInitialize, channel.ChannelSubscriber, sport.SportClient,
                       msgs.SportModeState_)
+
+
+def open_sdk_link(interface: str | None, domain_id: int = 0, timeout_s: float = 10.0):
+    """Unitree's ``SportClient`` on ``interface`` and ``subscribe(on_state)``, which starts handing every
+    ``SportModeState_`` to ``on_state`` (returns the subscriber; keep it)."""
+    sdk = load_sdk()
+    if interface:
+        sdk.ChannelFactoryInitialize(domain_id, interface)
+    else:
+        sdk.ChannelFactoryInitialize(domain_id)
+    client = sdk.SportClient()
+    client.SetTimeout(timeout_s)
+    client.Init()
+
+    def subscribe(on_state):
+        subscriber = sdk.ChannelSubscriber(SPORT_STATE_TOPIC, sdk.SportModeState_)
+        subscriber.Init(on_state, 10)
+        return subscriber
+
+    return client, subscribe

@@ -6,6 +6,7 @@
 Prints the sport-mode state (body height, attitude, measured posture) for ``--seconds``, then runs each
 named skill with :class:`RealSkillRunner` and prints its result as JSON. The robot is damped on exit,
 on Ctrl-C and on any error. Exit codes: 0 all skills succeeded, 1 a skill failed, 2 no robot/SDK.
+``--backend`` picks the link (:data:`~quadrupedgpt.robot.go2_real.BACKENDS`; default ``dds``, no SDK needed).
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import time
 from collections.abc import Callable, Sequence
 
 from quadrupedgpt.errors import QuadrupedGPTError
-from quadrupedgpt.robot.go2_real import Go2RealConfig, RealGo2
+from quadrupedgpt.robot.go2_real import BACKENDS, Go2RealConfig, RealGo2
 from quadrupedgpt.skills.real_runner import REAL_SKILLS, RealSkillRunner
 from quadrupedgpt.skills.speech import default_speaker
 
@@ -26,7 +27,10 @@ def parse(argv: Sequence[str] | None) -> argparse.Namespace:
     p = argparse.ArgumentParser(prog="python -m quadrupedgpt.skills.real_cli", description=__doc__.splitlines()[0])
     p.add_argument("skills", nargs="*", metavar="SKILL",
                    help=f"skills to run in order: {', '.join(sorted(REAL_SKILLS))}")
-    p.add_argument("--iface", default=None, help="network interface wired to the robot (e.g. eth0)")
+    p.add_argument("--iface", default=None, help="network interface wired to the robot (e.g. eth0; lo for "
+                   "quadrupedgpt sim-bridge on this computer)")
+    p.add_argument("--backend", default="dds", choices=sorted(BACKENDS),
+                   help="dds: the project's own DDS types (cyclonedds); unitree_sdk2py: Unitree's SDK")
     p.add_argument("--seconds", type=float, default=1.0, help="how long to print the state first")
     p.add_argument("--say", default="Hello, I am QuadrupedGPT.", help="text for the speaking skill")
     p.add_argument("--speech-dir", default="out/speech", help="where speaking writes WAV files")
@@ -42,7 +46,7 @@ def main(argv: Sequence[str] | None = None, connect: Callable[[Go2RealConfig], R
          ask: Callable[[str], str] = input, sleep: Callable[[float], None] = time.sleep) -> int:
     args = parse(argv)
     try:
-        robot = connect(Go2RealConfig(network_interface=args.iface))
+        robot = connect(Go2RealConfig(network_interface=args.iface, backend=args.backend))
     except QuadrupedGPTError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
