@@ -86,6 +86,9 @@ def cases(tmp: Path) -> list[tuple[str, list[str], str]]:
         ("bench-navigation-timeout", ["bench", "navigation", "--timeout-s", "nan", "--out-dir", out],
          "--timeout-s"),
         ("bench-agent-seeds", ["bench", "agent", "--seeds", "-1", "--out-dir", out], "--seeds"),
+        ("sim-bridge-seconds-nan", ["sim-bridge", "--seconds", "nan"], "--seconds"),
+        ("sim-bridge-domain", ["sim-bridge", "--domain", "300"], "--domain"),
+        ("sim-bridge-iface", ["sim-bridge", "--iface", "lo;rm"], "not a plain interface name"),
     ]
 
 

@@ -25,6 +25,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "chat": ("quadrupedgpt.agent.chat", "interactive: each line an instruction carried out in the running simulation"),
     "plan": ("quadrupedgpt.reasoning.plan_cli", "decompose an instruction into skills (offline or an LMM)"),
     "lss": ("quadrupedgpt.adaptation.lss_cli", "Location-Simulation-Selection: behaviour parameters for a terrain"),
+    "sim-bridge": ("quadrupedgpt.sim_bridge.cli", ("the simulated Go2 serving the real robot's DDS topics "
+                                                   "(rt/lowstate, rt/sportmodestate, the sport service, rt/lowcmd)")),
 }
 
 # quadrupedgpt bench <name>

@@ -3,8 +3,8 @@
 Unitree's message (``unitree_go.msg.dds_.SportModeState_``) carries the odometry position and velocity,
 the body height, the IMU (quaternion w, x, y, z; gyroscope in the body frame), the sport-mode id, raw
 foot-force readings and the feet in the body frame. Unitree orders legs FR, FL, RR, RL; this module
-reorders them to the project's FL, FR, RL, RR (:data:`UNITREE_TO_OURS`), the one place that does so
-for the real robot.
+reorders them to the project's FL, FR, RL, RR (:data:`UNITREE_TO_OURS`; motors :data:`UNITREE_JOINTS`),
+the one place that does so for the real robot and for the sim bridge.
 """
 
 from __future__ import annotations
@@ -18,6 +18,8 @@ from quadrupedgpt.errors import RobotError
 from quadrupedgpt.robot.base import RobotState
 
 UNITREE_TO_OURS = np.array([1, 0, 3, 2])   # our leg i is Unitree's leg UNITREE_TO_OURS[i]
+#: our joint k is Unitree's motor UNITREE_JOINTS[k] (the same swap, per joint; it is its own inverse)
+UNITREE_JOINTS = (3 * UNITREE_TO_OURS[:, None] + np.arange(3)).ravel()
 
 
 def quat_to_rot(q: np.ndarray) -> np.ndarray:

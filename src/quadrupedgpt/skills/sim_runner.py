@@ -194,14 +194,16 @@ class SimSkillRunner:
         settle = self.config.settle_s if settle_s is None else settle_s
         return self._advance(traj.duration_s + settle, falls=falls)
 
-    def hold(self, duration_s: float) -> MotionLog:
-        """Keep the current joint targets for ``duration_s`` of simulated time."""
-        return self._advance(duration_s)
+    def hold(self, duration_s: float, falls: bool = True) -> MotionLog:
+        """Keep the current joint targets for ``duration_s`` of simulated time (``falls=False``: no fall
+        check, the time passes whatever the body does)."""
+        return self._advance(duration_s, falls=falls)
 
-    def drive(self, compute: Callable[[RobotState], MotorCommand], duration_s: float) -> MotionLog:
+    def drive(self, compute: Callable[[RobotState], MotorCommand], duration_s: float,
+              falls: bool = True) -> MotionLog:
         """Run another controller's ``compute(state) -> MotorCommand`` for ``duration_s`` (``state``:
-        :meth:`sensed`), then hold the joints where it left them."""
-        log = self._advance(duration_s, compute)
+        :meth:`sensed`), then hold the joints where it left them (``falls`` as in :meth:`hold`)."""
+        log = self._advance(duration_s, compute, falls=falls)
         self.controller.reset(self.sensed())
         return log
 

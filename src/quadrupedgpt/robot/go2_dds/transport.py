@@ -93,20 +93,23 @@ class DDSNode:
 
         return DataWriter(self.participant, self.topic(name, msg_type))
 
-    def reader(self, name: str, msg_type: type, on_sample: Callable[[Any], None] | None = None) -> Any:
-        """A reader of ``name``; with ``on_sample`` every valid sample is handed to it on CycloneDDS's
-        listener thread, otherwise :func:`take_valid` polls it."""
-        from cyclonedds.core import Listener
+    def reader(self, name: str, msg_type: type, on_sample: Callable[[Any], None] | None = None,
+               depth: int = 1) -> Any:
+        """A reader of ``name`` that keeps the newest ``depth`` samples until they are taken; with
+        ``on_sample`` every valid sample is handed to it on CycloneDDS's listener thread, otherwise
+        :func:`take_valid` polls it."""
+        from cyclonedds.core import Listener, Policy, Qos
         from cyclonedds.sub import DataReader
 
+        qos = Qos(Policy.History.KeepLast(depth))
         if on_sample is None:
-            return DataReader(self.participant, self.topic(name, msg_type))
+            return DataReader(self.participant, self.topic(name, msg_type), qos=qos)
 
         def on_data_available(reader: Any) -> None:
             for sample in take_valid(reader):
                 on_sample(sample)
 
-        return DataReader(self.participant, self.topic(name, msg_type),
+        return DataReader(self.participant, self.topic(name, msg_type), qos=qos,
                           listener=Listener(on_data_available=on_data_available))
 
 
