@@ -162,7 +162,7 @@ def test_missing_sdk_explains_the_install():
     with pytest.raises(RobotError) as err:
         load_sdk()
     text = str(err.value)
-    assert "b2" in text and "CYCLONEDDS_HOME" in text and "unitree_sdk2_python" in text
+    assert "b2" in text and "--no-deps" in text and "unitree_sdk2_python" in text and 'backend "dds"' in text
     with pytest.raises(RobotError, match="not installed"):
         RealGo2.connect(Go2RealConfig(network_interface="eth0", backend="unitree_sdk2py"))
     with pytest.raises(RobotError, match="unknown Go2 backend 'ros'; allowed: dds, unitree_sdk2py"):

@@ -16,22 +16,16 @@ from quadrupedgpt.errors import RobotError
 from quadrupedgpt.robot.go2_dds.sport_api import SPORT_STATE_TOPIC
 
 INSTALL_HELP = """\
-The real Go2 needs Unitree's Python SDK (module unitree_sdk2py) and the CycloneDDS 0.10 Python binding.
+Unitree's Python SDK (module unitree_sdk2py) is needed only for backend "unitree_sdk2py"; the default
+backend "dds" speaks the robot's DDS interface without it (pip install -e ".[go2]").
 Do not use the PyPI wheel `unitree-sdk2`: version 1.0.1 imports a package `b2` it does not ship, and its
-pin cyclonedds==0.10.2 has no wheel for Python 3.11. Install both from source instead:
+pin cyclonedds==0.10.2 has no wheel for Python 3.11. The SDK's GitHub source runs on the cyclonedds 11
+wheel (shown on loopback with cyclonedds 11.0.1); install it without its pin:
 
-  # 1. CycloneDDS 0.10 (the C library)
-  git clone https://github.com/eclipse-cyclonedds/cyclonedds -b releases/0.10.x
-  cmake -S cyclonedds -B cyclonedds/build -DCMAKE_INSTALL_PREFIX=$HOME/cyclonedds/install -DBUILD_EXAMPLES=OFF
-  cmake --build cyclonedds/build --target install
-  export CYCLONEDDS_HOME=$HOME/cyclonedds/install
-  # 2. its Python binding, built against that library (from the sdist)
-  pip install --no-binary cyclonedds "cyclonedds==0.10.2"
-  # 3. the SDK from Unitree's GitHub
+  pip install -e ".[go2]"                          # cyclonedds 11.0.1 (and pyrealsense2)
   git clone https://github.com/unitreerobotics/unitree_sdk2_python
-  pip install -e unitree_sdk2_python
-  # 4. the camera, if a RealSense is mounted
-  pip install "quadrupedgpt[go2]"
+  pip install --no-deps -e unitree_sdk2_python     # skips its cyclonedds==0.10.2 pin
+  pip install numpy                                # its other requirement (opencv-python: its video client)
 
 See docs/real_robot.md for the network setup and safety notes."""
 
