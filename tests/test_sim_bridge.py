@@ -70,6 +70,25 @@ def wait_for(predicate, timeout_s: float, poll_s: float = 0.02) -> bool:
     return predicate()
 
 
+def fresh(robot):
+    """The newest state, None while it is stale (a loaded machine, a bridge that was just resumed)."""
+    try:
+        return robot.sport_state()
+    except RobotError:
+        return None
+
+
+def state_where(robot, ok, timeout_s: float):
+    """The first fresh state for which ``ok(state)`` holds within ``timeout_s``; None if none did."""
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        s = fresh(robot)
+        if s is not None and ok(s):
+            return s
+        time.sleep(0.02)
+    return None
+
+
 def test_squat_down_then_stand_up_measured_from_sportmodestate(robot):
     from quadrupedgpt.skills.real_runner import RealSkillConfig, RealSkillRunner
 
@@ -181,9 +200,9 @@ def test_the_watchdog_fires_when_the_bridge_stops_publishing(bridge, robot):
     with pytest.raises(RobotError, match="stopped for safety"):
         robot.move((0.3, 0.0, 0.0))
     # the watchdog's Damp reached the bridge once it ran again: the motors went soft, the body sank
-    assert wait_for(lambda: robot.sport_state().mode == api.MODE_DAMPING, 5.0)
-    h0 = robot.sport_state().body_height_m
-    assert wait_for(lambda: robot.sport_state().body_height_m < h0 - 0.05, 3.0)
+    damped = state_where(robot, lambda s: s.mode == api.MODE_DAMPING, 5.0)
+    assert damped is not None
+    assert state_where(robot, lambda s: s.body_height_m < damped.body_height_m - 0.05, 3.0) is not None
     robot.clear_fault()
     bridge.send_signal(signal.SIGINT)
     out, _ = bridge.communicate(timeout=15)
