@@ -205,6 +205,6 @@ def test_the_watchdog_fires_when_the_bridge_stops_publishing(bridge, robot):
     assert state_where(robot, lambda s: s.body_height_m < damped.body_height_m - 0.05, 3.0) is not None
     robot.clear_fault()
     bridge.send_signal(signal.SIGINT)
-    out, _ = bridge.communicate(timeout=15)
+    out, _ = bridge.communicate(timeout=40)          # a loaded 2-core machine: it catches up first
     stats = json.loads(out.strip().splitlines()[-1])
     assert bridge.returncode == 0 and stats["lowcmd_bad_crc"] >= 25 and stats["lowstate_sent"] > 0

@@ -23,6 +23,8 @@ from __future__ import annotations
 
 import json
 import logging
+import signal
+import threading
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -90,6 +92,7 @@ class SimBridge:
         self.counts = dict.fromkeys(("lowstate_sent", "sportstate_sent", "lowcmd_accepted", "lowcmd_bad_crc",
                                      "requests", "overruns"), 0)
         self._low = M.LowState_()
+        self._stop_asked = False
         self._reading = self.sensors.read()
 
     # -- the loop --------------------------------------------------------------------------------
@@ -99,6 +102,11 @@ class SimBridge:
         self._wall0, self._sim0, self._start = now, self.sim.time_s, now
         self._next_low, self._next_status = now, now
         self._end = None if seconds is None else now + seconds
+        # Ctrl-C and SIGTERM end the loop at the next control step (a KeyboardInterrupt raised inside a
+        # callback of the skills' loop or of the DDS binding could be taken for that layer's own error)
+        self._stop_asked = False
+        previous = {sig: signal.signal(sig, self._ask_stop) for sig in (signal.SIGINT, signal.SIGTERM)} \
+            if threading.current_thread() is threading.main_thread() else {}
         try:
             while True:
                 try:
@@ -107,9 +115,15 @@ class SimBridge:
                     continue
         except (Finished, KeyboardInterrupt):
             pass
+        finally:
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
         if self.runner.unstable:
             raise RobotError(f"the simulation became unstable: {self.runner.unstable}")
         return self.stats()
+
+    def _ask_stop(self, signum: int, frame: Any) -> None:
+        self._stop_asked = True
 
     def _run(self, task: tuple[Any, ...]) -> None:
         kind, r, chunk = task[0], self.runner, self.config.chunk_s
@@ -148,7 +162,7 @@ class SimBridge:
 
     # -- every control step ----------------------------------------------------------------------
     def _on_step(self, sim: Any) -> None:
-        if self.runner.unstable:
+        if self.runner.unstable or self._stop_asked:
             raise Finished
         self._reading = self.sensors.read()
         fill.fill_lowstate(self._low, self._reading)
