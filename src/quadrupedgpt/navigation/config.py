@@ -46,6 +46,10 @@ class NavConfig:
     navigator: NavigatorConfig = field(default_factory=lambda: NavigatorConfig(success_radius_m=0.4,
                                                                                goal_radius_m=0.37))
     map_margin_m: float = 1.0
+    # the area a walk may explore and use: the world's extent (walls included) plus this margin; past
+    # it the map reads explored and impassable (navigation/edges.py). 0.2 m, under the 0.3 m inflation:
+    # a door that opens onto the world's edge leads nowhere
+    area_margin_m: float = 0.2
     scan_wz_rps: float = 1.0        # the look-around turn before giving up (rad/s)
     scan_spacing_m: float = 1.0
     edge_margin_m: float = 0.25
@@ -59,5 +63,8 @@ class NavConfig:
         if self.scan_wz_rps <= 0 or self.scan_spacing_m < 0:
             raise ConfigError(f"need scan_wz_rps > 0 and scan_spacing_m >= 0, got {self.scan_wz_rps}, "
                               f"{self.scan_spacing_m}")
+        if self.area_margin_m < 0 or self.map_margin_m < self.area_margin_m:
+            raise ConfigError(f"need 0 <= area_margin_m <= map_margin_m, got {self.area_margin_m}, "
+                              f"{self.map_margin_m}")
         if self.timeout_s <= 0 or self.plan_every < 1 or self.max_recoveries < 0:
             raise ConfigError("timeout_s must be > 0, plan_every >= 1 and max_recoveries >= 0")

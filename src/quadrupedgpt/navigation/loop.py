@@ -36,7 +36,7 @@ from quadrupedgpt.mapping.detections import Detection
 from quadrupedgpt.mapping.geometry import Pose2D
 from quadrupedgpt.mapping.mapper import Mapper
 from quadrupedgpt.navigation.config import NavConfig
-from quadrupedgpt.navigation.edges import EdgeMarginMap
+from quadrupedgpt.navigation.edges import EdgeMarginMap, outside_area
 from quadrupedgpt.navigation.endings import Ending
 from quadrupedgpt.navigation.gaits import (
     MAX_STEP_M,
@@ -86,7 +86,8 @@ class NavigationLoop:
     def __init__(self, runner: SimSkillRunner, camera: Camera, segmenter, heights: HeightMap, task: NavTask,
                  gaits: GaitSource, monitor: Monitor, config: NavConfig = NavConfig(),
                  map_size_cells: int = 400, mapper: Mapper | None = None,
-                 on_event: Callable[..., None] | None = None) -> None:
+                 on_event: Callable[..., None] | None = None,
+                 area: tuple[np.ndarray, np.ndarray] | None = None) -> None:
         self.runner, self.sim, self.camera, self.segmenter = runner, runner.sim, camera, segmenter
         self.heights, self.task, self.gaits, self.monitor, self.cfg = heights, task, gaits, monitor, config
         self.senses = runner.senses
@@ -98,7 +99,9 @@ class NavigationLoop:
         # the run's one map (a walk before this one left it), else a new one centred where the robot stands
         self.mapper = mapper if mapper is not None else Mapper.at_start(self._pose(state), size_cells=map_size_cells)
         self._emit = on_event if on_event is not None else (lambda kind, **fields: None)
-        planning_map = EdgeMarginMap(self.mapper.map, config.edge_margin_m)
+        # the area the walk may use (world rectangle lo, hi): nothing outside is explored or walked to
+        outside = None if area is None else outside_area(self.mapper.map.geometry, *area)
+        planning_map = EdgeMarginMap(self.mapper.map, config.edge_margin_m, outside=outside)
         self.nav = Navigator(planning_map, self.mapper.memory, config.navigator)
         self.nav.set_goal(task.goal, start_xy=state.base_pos[:2])
         self.explorer = Navigator(planning_map, self.mapper.memory, config.navigator)

@@ -141,6 +141,14 @@ def map_cells(world: World, start_xy: np.ndarray, margin_m: float, cell_m: float
     return int(2 * np.ceil(reach / cell_m))
 
 
+def walk_area(world: World, margin_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """The world rectangle (lo, hi) a walk may explore and use: the world's extent plus ``margin_m``
+    (``NavConfig.area_margin_m``; the floor reaches 2 m past the extent, the camera sees nothing past
+    the floor)."""
+    lo, hi = world.bounds
+    return np.asarray(lo, float) - margin_m, np.asarray(hi, float) + margin_m
+
+
 def perceivable_categories(world: World) -> list[str]:
     """The category names the oracle can label in this world (the offline reasoner's ``labels``)."""
     return sorted({inst.category for inst in world.instances.values()} - {"floor"})
@@ -172,7 +180,8 @@ def navigate(runner: SimSkillRunner, world: World, request: NavRequest | str, re
                 camera="head_rgbd") as cam:
         loop = NavigationLoop(runner, cam, segmenter, heights, task, gaits or PresetGaits(), monitor, config,
                               map_cells(world, runner.sim.state().base_pos[:2], config.map_margin_m),
-                              mapper=run_map.mapper, on_event=on_event)
+                              mapper=run_map.mapper, on_event=on_event,
+                              area=walk_area(world, config.area_margin_m))
         run_map.mapper = loop.mapper
         outcome = loop.run()
     xy = runner.sim.state().base_pos[:2]
