@@ -77,7 +77,10 @@ def stand_up(r: SimSkillRunner, call: SkillCall) -> Outcome:
     fallen, collapsed = needs_recovery(r), r.posture() is None
     data: dict[str, Any] = {}
     if not fallen:
-        log = r.move_through([P.STAND], [1.5])
+        # a walk that stopped mid-stride leaves a diagonal pair standing, which holds a trot but not a
+        # slow stand: the lifted feet come down first, quickly
+        lifted = not r.sensed().foot_contact.all()
+        log = r.move_through([P.STAND], [0.4 if lifted else 1.5])
         m = r.measure()
         data = log.summary()
         if not collapsed and (bad := _fail_on_fall(log)) is not None:
