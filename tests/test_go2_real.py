@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from go2_fakes import FakeGo2
 
-from quadrupedgpt.errors import RobotError, SkillError
+from quadrupedgpt.errors import ConfigError, RobotError, SkillError
 from quadrupedgpt.robot.go2_dds.transport import cyclonedds_available
 from quadrupedgpt.robot.go2_real import Go2RealConfig, RealGo2
 from quadrupedgpt.robot.sport_state import SportState
@@ -20,10 +20,13 @@ from quadrupedgpt.skills.runner import SkillRunner
 
 def connected(posture: str = "standing") -> tuple[RealGo2, FakeGo2]:
     fake = FakeGo2(posture=posture)
-    robot = RealGo2(fake, Go2RealConfig(), clock=fake.clock)
+    robot = RealGo2(fake, Go2RealConfig(), clock=fake.clock, sleep=fake.sleep)
     fake.robot = robot
     fake.sleep(0.01)                      # the first state message arrives
     return robot, fake
+
+
+STOP = ["StopMove", "StandDown", "Damp"]   # the one stop sequence, with the default config
 
 
 def test_state_message_is_reordered_and_converted():
@@ -53,17 +56,23 @@ def test_velocity_is_clipped_with_a_warning(caplog):
         robot.move((float("nan"), 0.0, 0.0))
 
 
-def test_state_loss_stops_then_damps_and_locks_out():
+def test_state_loss_stops_walking_lies_down_then_damps_and_locks_out():
     robot, fake = connected()
     robot.move((0.3, 0.0, 0.0))
     fake.feed_on = False
     fake.sleep(0.4)
     assert robot.check_watchdog() and fake.names() == ["Move"]      # 0.4 s old: still fine
     fake.sleep(0.2)
+    t_fire = fake.time_s
     assert not robot.check_watchdog()
-    assert fake.calls[1:] == [("Move", (0.0, 0.0, 0.0), fake.time_s), ("Damp", (), fake.time_s)]
-    assert "state lost" in robot.fault
-    assert not robot.check_watchdog() and len(fake.calls) == 3       # stops once
+    # StopMove at once, StandDown after stop_walk_s, Damp after lie_down_s more: time-based, no state
+    assert [c[0] for c in fake.calls[1:]] == STOP
+    assert [round(c[2] - t_fire, 6) for c in fake.calls[1:]] == [0.0, 1.0, 4.0]
+    assert fake.posture == "lying"
+    assert "state lost" in robot.fault and robot.stop_reason == robot.fault
+    assert not robot.check_watchdog() and len(fake.calls) == 4       # stops once
+    robot.close()
+    assert len(fake.calls) == 4                                      # close: already stopped
     fake.feed_on = True
     fake.sleep(0.05)
     with pytest.raises(RobotError, match="stopped for safety"):
@@ -80,15 +89,48 @@ def test_a_move_on_stale_state_is_refused():
     fake.sleep(0.7)
     with pytest.raises(RobotError, match="old"):
         robot.move((0.3, 0.0, 0.0))
-    assert fake.names() == ["Move", "Damp"] and fake.calls[0][1] == (0.0, 0.0, 0.0)
+    assert fake.names() == STOP and "without fresh state" in robot.fault
 
 
-def test_ctrl_c_and_close_damp():
+def test_ctrl_c_lies_down_then_damps_and_says_why():
     robot, fake = connected()
     with pytest.raises(KeyboardInterrupt), robot:
         robot.move((0.2, 0.0, 0.0))
         raise KeyboardInterrupt
-    assert fake.names()[-2:] == ["Move", "Damp"] and fake.calls[-2][1] == (0.0, 0.0, 0.0)
+    assert fake.names() == ["Move", *STOP] and fake.posture == "lying"
+    assert robot.fault == "interrupted (Ctrl-C)" == robot.stop_reason
+
+
+def test_a_second_ctrl_c_during_the_stop_damps_at_once():
+    robot, fake = connected()
+    robot.move((0.2, 0.0, 0.0))
+
+    def impatient(dt: float) -> None:
+        fake.sleep(dt)
+        if fake.names()[-1] == "StandDown":
+            raise KeyboardInterrupt
+    robot.sleep = impatient
+    with pytest.raises(KeyboardInterrupt):
+        robot.stop("test")
+    assert fake.names() == ["Move", *STOP] and fake.calls[-1][2] - fake.calls[-2][2] < 0.1
+
+
+def test_stop_posture_balance_stand_stays_standing_and_bad_values_are_refused():
+    fake = FakeGo2()
+    robot = RealGo2(fake, Go2RealConfig(stop_posture="BalanceStand"), clock=fake.clock, sleep=fake.sleep)
+    robot.close()
+    assert fake.names() == ["StopMove", "BalanceStand"] and fake.posture == "standing"
+    with pytest.raises(ConfigError, match="allowed: StandDown, BalanceStand"):
+        Go2RealConfig(stop_posture="Damp")
+    with pytest.raises(ConfigError, match="lie_down_s"):
+        Go2RealConfig(lie_down_s=-1.0)
+
+
+def test_an_error_in_the_block_is_the_fault():
+    robot, fake = connected()
+    with pytest.raises(ValueError), robot:
+        raise ValueError("planner gave up")
+    assert robot.fault == "ValueError: planner gave up" and fake.names() == STOP
 
 
 def test_error_codes_and_unknown_motions_are_robot_errors():
@@ -154,7 +196,7 @@ def test_state_loss_during_a_skill_aborts_it():
     r.sleep = sleep_then_cut
     with pytest.raises(RobotError, match="state lost"):
         r.run("sit_down")
-    assert fake.names() == ["Sit", "Move", "Damp"]
+    assert fake.names() == ["Sit", *STOP]
 
 
 @pytest.mark.skipif(sdk_available(), reason="unitree_sdk2py is installed here")
@@ -173,7 +215,8 @@ def test_watchdog_thread_damps_on_real_time_state_loss():
     import time
 
     fake = FakeGo2()
-    robot = RealGo2(fake, Go2RealConfig(state_timeout_s=0.1, watchdog_period_s=0.01))
+    robot = RealGo2(fake, Go2RealConfig(state_timeout_s=0.1, watchdog_period_s=0.01, stop_walk_s=0.05,
+                                        lie_down_s=0.05))
     robot.on_state_msg(fake.message())
     robot.start_watchdog()
     try:
@@ -182,7 +225,7 @@ def test_watchdog_thread_damps_on_real_time_state_loss():
             time.sleep(0.01)
     finally:
         robot.close()
-    assert fake.names()[:2] == ["Move", "Damp"] and robot.fault.startswith("state lost")
+    assert fake.names() == STOP and robot.fault.startswith("state lost")
 
 
 def test_first_contact_cli_reads_state_then_asks_before_moving(capsys):
@@ -193,7 +236,7 @@ def test_first_contact_cli_reads_state_then_asks_before_moving(capsys):
     def connect(config):
         assert config.network_interface == "eth0"
         fake.posture = "standing"
-        robot = RealGo2(fake, config, clock=fake.clock)
+        robot = RealGo2(fake, config, clock=fake.clock, sleep=fake.sleep)
         fake.robot = robot
         fake.sleep(0.01)
         return robot
@@ -201,10 +244,10 @@ def test_first_contact_cli_reads_state_then_asks_before_moving(capsys):
     assert main(["--iface", "eth0", "sit_down"], connect=connect, ask=lambda _: "n", sleep=fake.sleep) == 0
     out = capsys.readouterr().out
     assert "posture standing" in out and "nothing run" in out
-    assert fake.names() == ["Move", "Damp"]                        # closed safely, never sat
+    assert fake.names() == STOP                                    # closed safely, never sat
     fake.calls.clear()
     assert main(["--iface", "eth0", "--yes", "sit_down", "stand_up"], connect=connect, sleep=fake.sleep) == 0
-    assert fake.names() == ["Sit", "RiseSit", "Move", "Damp"]
+    assert fake.names() == ["Sit", "RiseSit", *STOP]
     assert '"skill": "sit_down"' in capsys.readouterr().out
     fake.calls.clear()
     assert main(["--yes", "--iface", "eth0", "stand_up", "shake_body", "sit_down"], connect=connect,

@@ -185,10 +185,47 @@ def wait_for_status(read, timeout_s: float = 2.0):
     raise AssertionError("no bridge status")
 
 
-def test_the_watchdog_fires_when_the_bridge_stops_publishing(bridge, robot):
+def walk(robot, vx: float, timeout_s: float = 6.0) -> bool:
+    """Send Move(vx) every 0.1 s until the bridge reports walking at ≥ vx/2; False if it never does."""
+    from quadrupedgpt.robot.go2_dds import sport_api as api
+
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        robot.move((vx, 0.0, 0.0))
+        time.sleep(0.1)
+        s = fresh(robot)
+        if s is not None and s.mode == api.MODE_LOCOMOTION and s.velocity[0] > vx / 2:
+            return True
+    return False
+
+
+class Recorder:
+    """Every ``rt/sportmodestate`` from now on: (arrival s, mode, body height m, max |roll|, |pitch| rad)."""
+
+    def __init__(self, node):
+        from quadrupedgpt.robot.go2_dds import messages as M
+        from quadrupedgpt.robot.go2_dds import sport_api as api
+
+        self.rows: list[tuple[float, int, float, float]] = []
+        self.reader = node.reader(api.SPORT_STATE_TOPIC, M.SportModeState_, on_sample=self._on)
+
+    def _on(self, m) -> None:
+        self.rows.append((time.monotonic(), int(m.mode), float(m.body_height),
+                          max(abs(m.imu_state.rpy[0]), abs(m.imu_state.rpy[1]))))
+
+    def close(self) -> np.ndarray:
+        self.reader.set_listener(None)
+        return np.array(self.rows)
+
+
+def test_the_watchdog_stops_a_walk_lies_down_then_damps(node, bridge, robot):
+    """Mid-walk the bridge freezes (SIGSTOP): the watchdog's one stop sequence — StopMove, StandDown,
+    then Damp 3 s later — reaches it once it runs again, and the body comes down without falling."""
     from quadrupedgpt.robot.go2_dds import sport_api as api
 
     assert robot.check_watchdog() and robot.fault is None
+    assert walk(robot, 0.4), "the bridge did not start walking"
+    rec = Recorder(node)
     os.kill(bridge.pid, signal.SIGSTOP)                    # the simulated robot freezes: no more state
     t0 = time.monotonic()
     try:
@@ -199,12 +236,23 @@ def test_the_watchdog_fires_when_the_bridge_stops_publishing(bridge, robot):
     assert "state lost" in robot.fault and 0.4 < fired_s < 1.5, (robot.fault, fired_s)
     with pytest.raises(RobotError, match="stopped for safety"):
         robot.move((0.3, 0.0, 0.0))
-    # the watchdog's Damp reached the bridge once it ran again: the motors went soft, the body sank
-    damped = state_where(robot, lambda s: s.mode == api.MODE_DAMPING, 5.0)
-    assert damped is not None
-    assert state_where(robot, lambda s: s.body_height_m < damped.body_height_m - 0.05, 3.0) is not None
+    assert state_where(robot, lambda s: s.mode == api.MODE_DAMPING, 15.0) is not None
+    time.sleep(0.5)
+    rows = rec.close()
+    t, mode, height, tilt = rows.T
+    first_damp = int(np.argmax(mode == api.MODE_DAMPING))
+    lying = mode[:first_damp] == api.MODE_LIE_DOWN
+    assert lying.any(), sorted(set(mode[:first_damp]))          # StandDown had finished before Damp
+    assert height[:first_damp][lying].max() < 0.18 and height[-1] < 0.18
+    assert tilt.max() < 0.3, tilt.max()                            # no fall: level all the way down
+    down_s = t[np.argmax(height < 0.18)] - t[np.argmax(mode != api.MODE_LOCOMOTION)]
+    assert down_s > 0.5, down_s                                    # lowered, not dropped
+    print(f"watchdog fired after {fired_s:.2f} s; body {height[0]:.3f} -> {height[-1]:.3f} m in {down_s:.2f} s, "
+          f"max tilt {tilt.max():.3f} rad, lying for {lying.sum()} messages before Damp")
     robot.clear_fault()
     bridge.send_signal(signal.SIGINT)
-    out, _ = bridge.communicate(timeout=40)          # a loaded 2-core machine: it catches up first
+    out, err = bridge.communicate(timeout=40)          # a loaded 2-core machine: it catches up first
     stats = json.loads(out.strip().splitlines()[-1])
     assert bridge.returncode == 0 and stats["lowcmd_bad_crc"] >= 25 and stats["lowstate_sent"] > 0
+    assert err.rfind("request StopMove") < err.rfind("request StandDown") < err.rfind("request Damp")
+    assert "fell" not in err, err[-2000:]

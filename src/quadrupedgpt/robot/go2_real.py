@@ -13,10 +13,16 @@ which this project does not drive on hardware.
 
 Safety:
   * velocity commands are clipped to :class:`Go2RealConfig` limits, with a warning;
-  * a watchdog (:meth:`RealGo2.check_watchdog`, run by a thread after :meth:`RealGo2.connect`) stops the
-    robot — ``Move(0, 0, 0)`` then ``Damp()`` — when no state message came for ``state_timeout_s``; after
-    that every command raises :class:`RobotError` until :meth:`RealGo2.clear_fault`;
-  * :meth:`RealGo2.close` (and leaving a ``with`` block, including by Ctrl-C) stops and damps the robot.
+  * one stop sequence, :meth:`RealGo2.stop`, for every stop: ``StopMove`` (stop walking), wait
+    ``stop_walk_s``, ``StandDown`` (lie down gently), wait ``lie_down_s``, then ``Damp`` — or, with
+    ``stop_posture="BalanceStand"``, stand and stay standing (no Damp). The waits are timed from the
+    sending of each call, not from the state, which may be gone;
+  * a watchdog (:meth:`RealGo2.check_watchdog`, run by a thread after :meth:`RealGo2.connect`) runs that
+    stop when no state message came for ``state_timeout_s``; after that every command raises
+    :class:`RobotError` until :meth:`RealGo2.clear_fault`;
+  * :meth:`RealGo2.close` (and leaving a ``with`` block, including by Ctrl-C) runs the same stop.
+    :attr:`RealGo2.fault` says why a run stopped abnormally, :attr:`RealGo2.stop_reason` why the last
+    stop happened.
 """
 
 from __future__ import annotations
@@ -29,7 +35,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
 
-from quadrupedgpt.errors import RobotError
+from quadrupedgpt.errors import ConfigError, RobotError
 from quadrupedgpt.locomotion.controller import VelocityCommand
 from quadrupedgpt.robot.base import RobotState
 from quadrupedgpt.robot.go2_dds.sport_api import SPORT_STATE_TOPIC
@@ -41,13 +47,17 @@ if TYPE_CHECKING:
 log = logging.getLogger(__name__)
 MOTIONS = ("StandUp", "StandDown", "Sit", "RiseSit", "Hello", "Stretch", "Damp", "RecoveryStand",
            "BalanceStand", "StopMove")
+#: where the stop sequence leaves the robot: lying (then damped) or standing in balance
+STOP_POSTURES = ("StandDown", "BalanceStand")
 
 
 @dataclass(frozen=True)
 class Go2RealConfig:
     """Connection and safety settings. ``network_interface``: the PC's Ethernet port wired to the robot
     (e.g. ``eth0``, ``lo`` for ``quadrupedgpt sim-bridge`` on this computer; None lets CycloneDDS
-    choose); ``backend``: a key of :data:`BACKENDS`. Velocity limits are deliberately below the Go2's own."""
+    choose); ``backend``: a key of :data:`BACKENDS`. Velocity limits are deliberately below the Go2's own.
+    The stop sequence (:meth:`RealGo2.stop`): ``StopMove``, ``stop_walk_s``, ``stop_posture`` (one of
+    :data:`STOP_POSTURES`), ``lie_down_s``, then ``Damp`` when the posture is ``StandDown``."""
 
     network_interface: str | None = None
     domain_id: int = 0
@@ -59,6 +69,17 @@ class Go2RealConfig:
     first_state_timeout_s: float = 3.0
     rpc_timeout_s: float = 10.0
     watchdog_period_s: float = 0.05
+    stop_walk_s: float = 1.0
+    stop_posture: str = "StandDown"
+    lie_down_s: float = 3.0
+
+    def __post_init__(self) -> None:
+        if self.stop_posture not in STOP_POSTURES:
+            raise ConfigError(f"stop_posture {self.stop_posture!r} is not allowed; allowed: {', '.join(STOP_POSTURES)}")
+        for name in ("stop_walk_s", "lie_down_s"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and 0.0 <= value <= 30.0):
+                raise ConfigError(f"{name} must be within [0, 30] s, got {value}")
 
 
 class SportClientLike(Protocol):
@@ -74,12 +95,15 @@ class RealGo2:
     """A Go2 in sport mode. Build with :meth:`connect`, or directly from a client (tests use a fake)."""
 
     def __init__(self, client: SportClientLike, config: Go2RealConfig = Go2RealConfig(),
-                 clock: Callable[[], float] = time.monotonic):
-        self.client, self.config, self.clock = client, config, clock
+                 clock: Callable[[], float] = time.monotonic, sleep: Callable[[float], None] = time.sleep):
+        self.client, self.config, self.clock, self.sleep = client, config, clock, sleep
         self.t0_s = clock()
         self._lock = threading.Lock()
+        self._stop_lock = threading.Lock()
         self._latest: SportState | None = None
         self.fault: str | None = None
+        self.stop_reason: str | None = None
+        self._stopped = False
         self.clip_count = 0
         self._stop_event = threading.Event()
         self._thread: threading.Thread | None = None
@@ -146,8 +170,9 @@ class RealGo2:
             raise RobotError(f"velocity command must be finite, got {(vx, vy, wz)}")
         try:
             self._ready()
-        except RobotError:
-            self.stop("a move was asked without fresh state")
+        except RobotError as err:
+            if self._trip(f"a move was asked without fresh state ({err})"):
+                self.stop(self.fault)
             raise
         c = self.config
         sent = [max(-lim, min(lim, float(v))) for v, lim in ((vx, c.max_vx_mps), (vy, c.max_vy_mps),
@@ -156,6 +181,7 @@ class RealGo2:
             self.clip_count += 1
             log.warning("velocity (%.2f, %.2f, %.2f) clipped to (%.2f, %.2f, %.2f) (limits %.2f, %.2f, %.2f)",
                         vx, vy, wz, *sent, c.max_vx_mps, c.max_vy_mps, c.max_wz_rps)
+        self._stopped = False
         self._check(self.client.Move(*sent), "Move")
         return VelocityCommand(*sent)
 
@@ -165,11 +191,13 @@ class RealGo2:
             raise RobotError(f"unknown sport motion {name!r}; allowed: {', '.join(MOTIONS)}")
         if name != "Damp":
             self._ready()
+        self._stopped = name == "Damp"
         self._check(getattr(self.client, name)(), name)
 
     def euler(self, roll: float, pitch: float, yaw: float) -> None:
         """Body attitude in balance stand (rad), the sport client's ``Euler``."""
         self._ready()
+        self._stopped = False
         self._check(self.client.Euler(float(roll), float(pitch), float(yaw)), "Euler")
 
     @staticmethod
@@ -179,24 +207,61 @@ class RealGo2:
 
     # -- safety ----------------------------------------------------------------------------------
     def stop(self, reason: str) -> None:
-        """Zero velocity, then Damp (the motors go soft: the robot lies down). Never raises."""
-        log.error("stopping the Go2: %s", reason)
-        for call in (lambda: self.client.Move(0.0, 0.0, 0.0), self.client.Damp):
+        """The one stop sequence: ``StopMove``, wait ``stop_walk_s``, ``stop_posture`` (``StandDown``: lie
+        down gently), wait ``lie_down_s``, then ``Damp`` (after ``StandDown`` only). Each wait counts from
+        the sending of its call (a call that waits for an answer the robot never sends uses up its wait).
+        Runs once until a new command is sent (a second stop, e.g. ``close`` after the watchdog, does
+        nothing). Never raises, but a Ctrl-C during the waits damps at once and is raised again."""
+        with self._stop_lock:
+            if self._stopped:
+                log.info("not stopping again for %r: already stopped (%s)", reason, self.stop_reason)
+                return
+            c = self.config
+            log.error("stopping the Go2: %s", reason)
+            self.stop_reason = reason
+            steps = [("StopMove", c.stop_walk_s), (c.stop_posture, c.lie_down_s)]
+            if c.stop_posture == "StandDown":
+                steps.append(("Damp", 0.0))
             try:
-                call()
-            except Exception as err:  # noqa: BLE001 - the stop must go on even if one call fails
-                log.error("stop call failed: %s", err)
+                for name, wait_s in steps:
+                    sent_s = self.clock()
+                    self._stop_call(name)
+                    while (left := sent_s + wait_s - self.clock()) > 0:
+                        self.sleep(min(left, 0.05))
+            except KeyboardInterrupt:
+                log.error("interrupted during the stop: damping now")
+                self._stop_call("Damp")
+                raise
+            finally:
+                self._stopped = True
+
+    def _stop_call(self, name: str) -> None:
+        try:
+            code = getattr(self.client, name)()
+        except Exception as err:  # noqa: BLE001 - the stop must go on even if one call fails
+            log.error("stop call %s failed: %s", name, err)
+            return
+        if code not in (0, None):
+            log.error("stop call %s returned error code %s", name, code)
+
+    def _trip(self, fault: str) -> bool:
+        """Record ``fault`` unless one is recorded already; True when this call recorded it."""
+        with self._lock:
+            if self.fault is not None:
+                return False
+            self.fault = fault
+            return True
 
     def check_watchdog(self) -> bool:
-        """Stop and damp once when the state has gone stale; True while the robot is healthy."""
+        """Run the stop once when the state has gone stale; True while the robot is healthy."""
         if self.fault is not None:
             return False
         with self._lock:
             state = self._latest
         age = math.inf if state is None else self.clock() - state.received_s
         if age > self.config.state_timeout_s:
-            self.fault = f"state lost: no {SPORT_STATE_TOPIC} message for {age:.2f} s"
-            self.stop(self.fault)
+            if self._trip(f"state lost: no {SPORT_STATE_TOPIC} message for {age:.2f} s"):
+                self.stop(self.fault)
             return False
         return True
 
@@ -211,18 +276,23 @@ class RealGo2:
         self._thread = threading.Thread(target=loop, name="go2-watchdog", daemon=True)
         self._thread.start()
 
-    def close(self) -> None:
-        """Stop the watchdog, zero the velocity and damp the motors."""
+    def close(self, reason: str = "closing the connection") -> None:
+        """Stop the watchdog, then run the stop sequence (nothing when the robot is stopped already)."""
         self._stop_event.set()
-        if self._thread is not None:
+        if self._thread is not None and self._thread is not threading.current_thread():
             self._thread.join(timeout=1.0)
-        self.stop("closing the connection")
+        self.stop(reason)
 
     def __enter__(self) -> Self:
         return self
 
-    def __exit__(self, *exc: object) -> None:
-        self.close()
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: object) -> None:
+        """Leaving the block stops the robot; an exception (Ctrl-C included) is recorded as the fault."""
+        if exc_type is KeyboardInterrupt:
+            self._trip("interrupted (Ctrl-C)")
+        elif exc is not None:
+            self._trip(f"{exc_type.__name__}: {exc}")
+        self.close(self.fault or "closing the connection")
 
 
 def _dds_link(config: Go2RealConfig) -> tuple[SportClientLike, Callable[[Callable[[Any], None]], Any]]:
