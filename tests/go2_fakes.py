@@ -57,7 +57,7 @@ class FakeGo2:
         if self.paw_up:
             feet[0, 2] += 0.12
         return SimpleNamespace(
-            stamp=SimpleNamespace(sec=int(self.time_s), nanosec=0), error_code=0, mode=1, progress=0.0,
+            stamp=SimpleNamespace(sec=int(self.time_s), nanosec=round((self.time_s % 1.0) * 1e9)), error_code=0, mode=1, progress=0.0,
             gait_type=0, foot_raise_height=0.08, position=[1.0, 2.0, height], body_height=height,
             velocity=[0.0, 0.0, 0.0], yaw_speed=0.0, range_obstacle=[0.0] * 4, foot_force=[20, 21, 22, 23],
             foot_position_body=feet.ravel().tolist(), foot_speed_body=[0.0] * 12,

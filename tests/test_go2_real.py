@@ -92,6 +92,35 @@ def test_a_move_on_stale_state_is_refused():
     assert fake.names() == STOP and "without fresh state" in robot.fault
 
 
+def stamped(fake: FakeGo2, stamp_s: float):
+    msg = fake.message()
+    msg.stamp.sec, msg.stamp.nanosec = int(stamp_s), round((stamp_s % 1.0) * 1e9)
+    return msg
+
+
+def test_out_of_order_and_late_state_is_ignored_and_counted():
+    robot, fake = connected()
+    fake.sleep(0.2)
+    newest = robot.sport_state().received_s
+    robot.on_state_msg(stamped(fake, fake.time_s - 0.1))          # older than the newest accepted
+    robot.on_state_msg(stamped(fake, fake.time_s))                # the same stamp again
+    assert robot.monitor.counts["out_of_order"] == 2 and robot.sport_state().received_s == newest
+    fake.feed_on = False
+    last_stamp = fake.time_s
+    for k in range(1, 25):          # a stalling link: in order, stamps advance at a tenth of the time
+        fake.time_s += 0.05
+        robot.on_state_msg(stamped(fake, last_stamp + 0.005 * k))
+        if k == 10:                 # 0.5 s on, the messages are 0.45 s behind: still accepted
+            assert robot.check_watchdog() and robot.monitor.counts["late"] == 0
+    assert robot.monitor.counts["late"] == 13                     # from k = 12, 0.54 s behind, on
+    assert not robot.check_watchdog() and fake.names() == STOP    # late state is no state
+    assert "no fresh rt/sportmodestate message for 0.65 s (13 late and 2 out-of-order" in robot.fault
+    unstamped = RealGo2(fake, Go2RealConfig(), clock=fake.clock, sleep=fake.sleep)
+    for _ in range(3):
+        unstamped.on_state_msg(stamped(fake, 0.0))                # a sender without stamps: checks off
+    assert unstamped.monitor.counts["unstamped"] == 3 == unstamped.monitor.counts["accepted"]
+
+
 def test_ctrl_c_lies_down_then_damps_and_says_why():
     robot, fake = connected()
     with pytest.raises(KeyboardInterrupt), robot:

@@ -40,6 +40,7 @@ from quadrupedgpt.locomotion.controller import VelocityCommand
 from quadrupedgpt.robot.base import RobotState
 from quadrupedgpt.robot.go2_dds.sport_api import SPORT_STATE_TOPIC
 from quadrupedgpt.robot.sport_state import SportState
+from quadrupedgpt.robot.state_monitor import StateMonitor, stamp_seconds
 
 if TYPE_CHECKING:
     from typing import Self
@@ -101,6 +102,7 @@ class RealGo2:
         self._lock = threading.Lock()
         self._stop_lock = threading.Lock()
         self._latest: SportState | None = None
+        self.monitor = StateMonitor(max_age_s=config.state_timeout_s)
         self.fault: str | None = None
         self.stop_reason: str | None = None
         self._stopped = False
@@ -124,10 +126,12 @@ class RealGo2:
 
     # -- state -----------------------------------------------------------------------------------
     def on_state_msg(self, msg: Any) -> None:
-        """Subscriber callback (DDS thread): store the newest state."""
+        """Subscriber callback (DDS thread): store the newest state unless it is out of order or late
+        by its stamp (:class:`~quadrupedgpt.robot.state_monitor.StateMonitor`; ignored and counted)."""
         state = SportState.from_msg(msg, self.clock())
         with self._lock:
-            self._latest = state
+            if self.monitor.check(stamp_seconds(msg), state.received_s) is None:
+                self._latest = state
 
     def wait_for_state(self, timeout_s: float, sleep: Callable[[float], None] = time.sleep) -> SportState:
         end = self.clock() + timeout_s
@@ -260,7 +264,9 @@ class RealGo2:
             state = self._latest
         age = math.inf if state is None else self.clock() - state.received_s
         if age > self.config.state_timeout_s:
-            if self._trip(f"state lost: no {SPORT_STATE_TOPIC} message for {age:.2f} s"):
+            with self._lock:
+                ignored = self.monitor.ignored()
+            if self._trip(f"state lost: no fresh {SPORT_STATE_TOPIC} message for {age:.2f} s ({ignored})"):
                 self.stop(self.fault)
             return False
         return True
