@@ -4,8 +4,8 @@
     python -m quadrupedgpt.skills.real_cli --iface eth0 sit_down stand_up    # asks before moving
 
 Prints the sport-mode state (body height, attitude, measured posture) for ``--seconds``, then runs each
-named skill with :class:`RealSkillRunner` and prints its result as JSON. The robot is damped on exit,
-on Ctrl-C and on any error. Exit codes: 0 all skills succeeded, 1 a skill failed, 2 no robot/SDK.
+named skill with :class:`RealSkillRunner` and prints its result as JSON. The robot lies down and is
+damped (:meth:`RealGo2.stop`) on exit, on Ctrl-C and on any error. Exit codes: 0 all skills succeeded, 1 a skill failed, 2 no robot/SDK.
 ``--backend`` picks the link (:data:`~quadrupedgpt.robot.go2_real.BACKENDS`; default ``dds``, no SDK needed).
 """
 
