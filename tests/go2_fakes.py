@@ -2,8 +2,9 @@
 
 :class:`FakeGo2` stands in for the robot's sport service: each call is recorded with the fake time; a
 motion call sets the posture the robot would then report (body height, attitude, feet). ``sleep(dt)``
-advances the fake clock and publishes one ``rt/sportmodestate``-shaped message per call, unless the
-feed is cut (``feed_on = False``). Messages use Unitree's field names and leg order (FR, FL, RR, RL).
+advances the fake clock and publishes ``rt/sportmodestate``-shaped messages at ``feed_hz`` along the way
+(at least one per call, the last at its end), unless the feed is cut (``feed_on = False``). Messages use
+Unitree's field names and leg order (FR, FL, RR, RL).
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ class FakeGo2:
     time_s: float = 100.0
     posture: str = "standing"
     feed_on: bool = True
+    feed_hz: float = 100.0
     calls: list[tuple[str, tuple, float]] = field(default_factory=list)
     robot: object = None            # the RealGo2 whose on_state_msg receives the messages
     return_code: int = 0
@@ -42,10 +44,15 @@ class FakeGo2:
         return self.time_s
 
     def sleep(self, dt: float) -> None:
-        self.time_s += dt
         if self.posture == "hello":
             self.paw_up = True
-        if self.feed_on and self.robot is not None:
+        end_s = self.time_s + dt
+        if not (self.feed_on and self.robot is not None):
+            self.time_s = end_s
+            return
+        n = max(1, round(dt * self.feed_hz))
+        for k in range(1, n + 1):
+            self.time_s = end_s if k == n else end_s - dt * (n - k) / n
             self.robot.on_state_msg(self.message())
 
     def message(self) -> SimpleNamespace:

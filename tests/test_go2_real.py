@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import re
 
 import numpy as np
 import pytest
@@ -119,6 +120,68 @@ def test_out_of_order_and_late_state_is_ignored_and_counted():
     for _ in range(3):
         unstamped.on_state_msg(stamped(fake, 0.0))                # a sender without stamps: checks off
     assert unstamped.monitor.counts["unstamped"] == 3 == unstamped.monitor.counts["accepted"]
+
+
+def test_monitor_reports_rates_and_age_percentiles():
+    from quadrupedgpt.robot.state_monitor import StateMonitor
+
+    m = StateMonitor(max_age_s=0.5, rate_window_s=0.25)
+    assert m.stats(0.0)["state_hz"] is None and m.stats(0.0)["age_p50_ms"] is None
+    for i in range(1, 201):          # 200 Hz; the robot's clock 1000 s ahead; delays 0..9 ms over the baseline
+        assert m.check(1000.0 + 0.005 * i, 0.005 * i + 0.001 * (i % 10)) is None
+    assert m.rate_hz(1.0) == pytest.approx(200.0, abs=4.1) == m.rate_hz(1.0, fresh=False)
+    assert m.check(1000.0 + 0.005 * 100, 1.0) == "out of order"
+    assert m.check(1000.0 + 1.004, 1.004 + 0.6) == "late"
+    st = m.stats(1.6)
+    assert st["received"] == 202 and st["accepted"] == 200 and st["late"] == 1 and st["out_of_order"] == 1
+    assert st["age_samples"] == 201 and st["age_max_ms"] == pytest.approx(600.0)   # the late one counts
+    assert st["age_p50_ms"] == pytest.approx(4.0, abs=0.01) and st["age_p95_ms"] == pytest.approx(9.0, abs=0.01)
+    assert st["state_hz"] == 0.0 and st["received_hz"] == 4.0       # in the last 0.25 s: the late one only
+    assert st["mean_state_hz"] == pytest.approx(200 / 1.594, abs=0.1)   # first at 0.006 s
+
+
+def test_a_slow_state_stream_stops_the_robot_and_says_the_rate():
+    robot, fake = connected()
+    robot.move((0.3, 0.0, 0.0))
+    for _ in range(20):
+        fake.sleep(0.05)
+        assert robot.check_watchdog()
+    assert robot.stats()["state_hz"] == pytest.approx(100.0, abs=4.1)
+    fake.feed_hz = 20.0                  # fresh and in order, never 0.5 s without state: at 20 Hz
+    t_slow = fake.time_s
+    for _ in range(40):
+        fake.sleep(0.05)
+        robot.sport_state()              # fresh all along
+        if not robot.check_watchdog():
+            break
+    assert fake.names() == ["Move", *STOP] and robot.stop_reason == robot.fault
+    # the 0.25 s window falls below 50 Hz 0.2 s on (9 messages: 36 Hz), then 0.5 s of low rate
+    fired_s = fake.calls[1][2] - t_slow
+    assert 0.65 < fired_s < 0.8, fired_s
+    assert re.fullmatch(r"state rate low: 2[04]\.0 Hz of fresh rt/sportmodestate over the last 0\.25 s, below "
+                        r"min_state_hz 50 Hz for 0\.5\d s \(0 late and 0 out-of-order messages ignored\)",
+                        robot.fault), robot.fault
+    assert robot.stats()["state_hz"] == pytest.approx(20.0, abs=4.1)
+    with pytest.raises(RobotError, match="stopped for safety: state rate low"):
+        robot.move((0.1, 0.0, 0.0))
+    robot.clear_fault()                  # still slow: allowed again for low_rate_s, then stopped again
+    assert robot.check_watchdog()
+    fake.sleep(0.55)
+    assert not robot.check_watchdog() and robot.fault.startswith("state rate low")
+    off = RealGo2(fake, Go2RealConfig(min_state_hz=0.0), clock=fake.clock, sleep=fake.sleep)
+    fake.robot = off
+    for _ in range(40):
+        fake.sleep(0.05)
+        assert off.check_watchdog()      # min_state_hz 0: the rate check is off
+
+
+def test_rate_settings_are_checked():
+    with pytest.raises(ConfigError, match="min_state_hz must be >= 0"):
+        Go2RealConfig(min_state_hz=-1.0)
+    with pytest.raises(ConfigError, match="low_rate_s must be within"):
+        Go2RealConfig(low_rate_s=0.0)
+    with pytest.raises(ConfigError, match="rate_window_s must be within"):
+        Go2RealConfig(rate_window_s=float("nan"))
 
 
 def test_ctrl_c_lies_down_then_damps_and_says_why():

@@ -18,8 +18,10 @@ Safety:
     ``stop_posture="BalanceStand"``, stand and stay standing (no Damp). The waits are timed from the
     sending of each call, not from the state, which may be gone;
   * a watchdog (:meth:`RealGo2.check_watchdog`, run by a thread after :meth:`RealGo2.connect`) runs that
-    stop when no state message came for ``state_timeout_s``; after that every command raises
-    :class:`RobotError` until :meth:`RealGo2.clear_fault`;
+    stop when no fresh state message came for ``state_timeout_s``, or when fresh state keeps coming
+    but its rate (over ``rate_window_s``) has stayed below ``min_state_hz`` for ``low_rate_s``; after
+    that every command raises :class:`RobotError` until :meth:`RealGo2.clear_fault`;
+  * :meth:`RealGo2.stats` reports the stream's rates, message age percentiles and ignored counts;
   * :meth:`RealGo2.close` (and leaving a ``with`` block, including by Ctrl-C) runs the same stop.
     :attr:`RealGo2.fault` says why a run stopped abnormally, :attr:`RealGo2.stop_reason` why the last
     stop happened.
@@ -58,7 +60,9 @@ class Go2RealConfig:
     (e.g. ``eth0``, ``lo`` for ``quadrupedgpt sim-bridge`` on this computer; None lets CycloneDDS
     choose); ``backend``: a key of :data:`BACKENDS`. Velocity limits are deliberately below the Go2's own.
     The stop sequence (:meth:`RealGo2.stop`): ``StopMove``, ``stop_walk_s``, ``stop_posture`` (one of
-    :data:`STOP_POSTURES`), ``lie_down_s``, then ``Damp`` when the posture is ``StandDown``."""
+    :data:`STOP_POSTURES`), ``lie_down_s``, then ``Damp`` when the posture is ``StandDown``. The rate
+    check: fresh ``rt/sportmodestate`` messages per second over the last ``rate_window_s``, below
+    ``min_state_hz`` (0: off; well below the robot's and the bridge's 200+ Hz) for ``low_rate_s``."""
 
     network_interface: str | None = None
     domain_id: int = 0
@@ -73,6 +77,9 @@ class Go2RealConfig:
     stop_walk_s: float = 1.0
     stop_posture: str = "StandDown"
     lie_down_s: float = 3.0
+    min_state_hz: float = 50.0
+    low_rate_s: float = 0.5
+    rate_window_s: float = 0.25
 
     def __post_init__(self) -> None:
         if self.stop_posture not in STOP_POSTURES:
@@ -81,6 +88,12 @@ class Go2RealConfig:
             value = getattr(self, name)
             if not (math.isfinite(value) and 0.0 <= value <= 30.0):
                 raise ConfigError(f"{name} must be within [0, 30] s, got {value}")
+        for name in ("low_rate_s", "rate_window_s"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and 0.0 < value <= 10.0):
+                raise ConfigError(f"{name} must be within (0, 10] s, got {value}")
+        if not (math.isfinite(self.min_state_hz) and self.min_state_hz >= 0.0):
+            raise ConfigError(f"min_state_hz must be >= 0 Hz (0 turns the rate check off), got {self.min_state_hz}")
 
 
 class SportClientLike(Protocol):
@@ -102,7 +115,7 @@ class RealGo2:
         self._lock = threading.Lock()
         self._stop_lock = threading.Lock()
         self._latest: SportState | None = None
-        self.monitor = StateMonitor(max_age_s=config.state_timeout_s)
+        self.monitor = StateMonitor(max_age_s=config.state_timeout_s, rate_window_s=config.rate_window_s)
         self.fault: str | None = None
         self.stop_reason: str | None = None
         self._stopped = False
@@ -156,6 +169,12 @@ class RealGo2:
     def state(self) -> RobotState:
         """The newest state as a :class:`RobotState` (time since this object was made)."""
         return self.sport_state().to_robot_state(self.clock() - self.t0_s)
+
+    def stats(self) -> dict[str, float | int | None]:
+        """The state stream so far (:meth:`StateMonitor.stats`): message counts, ``state_hz`` (fresh) and
+        ``received_hz`` over the last ``rate_window_s``, ``age_p50_ms``/``p95``/``p99``/``max``."""
+        with self._lock:
+            return self.monitor.stats(self.clock())
 
     @property
     def time_s(self) -> float:
@@ -257,21 +276,31 @@ class RealGo2:
             return True
 
     def check_watchdog(self) -> bool:
-        """Run the stop once when the state has gone stale; True while the robot is healthy."""
+        """Run the stop once when the state has gone stale or its rate has stayed too low; True while
+        the robot is healthy."""
         if self.fault is not None:
             return False
+        c, now = self.config, self.clock()
         with self._lock:
-            state = self._latest
-        age = math.inf if state is None else self.clock() - state.received_s
-        if age > self.config.state_timeout_s:
-            with self._lock:
-                ignored = self.monitor.ignored()
-            if self._trip(f"state lost: no fresh {SPORT_STATE_TOPIC} message for {age:.2f} s ({ignored})"):
-                self.stop(self.fault)
-            return False
-        return True
+            state, ignored = self._latest, self.monitor.ignored()
+            low_s = self.monitor.low_rate_s(now, c.min_state_hz)
+            hz = self.monitor.rate_hz(now)
+        age = math.inf if state is None else now - state.received_s
+        if age > c.state_timeout_s:
+            fault = f"state lost: no fresh {SPORT_STATE_TOPIC} message for {age:.2f} s ({ignored})"
+        elif low_s >= c.low_rate_s:
+            fault = (f"state rate low: {hz:.1f} Hz of fresh {SPORT_STATE_TOPIC} over the last {c.rate_window_s:g} s, "
+                     f"below min_state_hz {c.min_state_hz:g} Hz for {low_s:.2f} s ({ignored})")
+        else:
+            return True
+        if self._trip(fault):
+            self.stop(fault)
+        return False
 
     def clear_fault(self) -> None:
+        """Allow commands again (a rate that is still low trips again after ``low_rate_s`` more)."""
+        with self._lock:
+            self.monitor.reset_low_rate()
         self.fault = None
 
     def start_watchdog(self) -> None:
