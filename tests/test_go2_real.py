@@ -349,6 +349,35 @@ def test_first_contact_cli_reads_state_then_asks_before_moving(capsys):
     assert "sit_down needs the robot standing" in capsys.readouterr().err
 
 
+def test_first_contact_cli_prints_the_state_stream_and_why_it_stopped(capsys):
+    import json
+
+    from quadrupedgpt.skills.real_cli import main
+
+    fake = FakeGo2()
+
+    def connect(config):
+        robot = RealGo2(fake, config, clock=fake.clock, sleep=fake.sleep)
+        fake.robot = robot
+        fake.sleep(0.01)
+        return robot
+
+    assert main(["--iface", "eth0", "--yes", "sit_down"], connect=connect, sleep=fake.sleep) == 0
+    report = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    stream = report["state_stream"]
+    assert report["fault"] is None and report["stop_reason"] == "closing the connection"
+    assert stream["state_hz"] == pytest.approx(100.0, abs=4.1) and stream["late"] == 0
+    assert stream["age_samples"] > 300 and stream["age_p99_ms"] == pytest.approx(0.0, abs=1e-3)
+    fake.calls.clear()
+    fake.feed_hz = 20.0                                            # a link that keeps up at 20 Hz only
+    assert main(["--iface", "eth0", "--seconds", "2"], connect=connect, sleep=fake.sleep) == 1
+    captured = capsys.readouterr()
+    report = json.loads(captured.out.strip().splitlines()[-1])
+    assert "error: skill aborted: state rate low" in captured.err
+    assert report["fault"].startswith("state rate low") and report["stop_reason"] == report["fault"]
+    assert report["state_stream"]["mean_state_hz"] < 50 and fake.names() == STOP
+
+
 @pytest.mark.skipif(sdk_available(), reason="unitree_sdk2py is installed here")
 def test_first_contact_cli_without_sdk_exits_2(capsys):
     from quadrupedgpt.skills.real_cli import main
