@@ -5,7 +5,8 @@ a listening reader of one topic in one process deadlock: delivery is local, on t
 
 Reads the bridge's newest messages (polled, no listener); on each line of stdin: ``old N`` republishes
 N of them 0.3 s later (out of order), ``stall S`` republishes the newest one for S seconds at 200 Hz with stamps
-that advance at a tenth of the time (a stalling link); prints ``done K`` after each.
+that advance at a tenth of the time (a stalling link), ``slow HZ S`` republishes it for S seconds at HZ with
+stamps that advance with the time (a link that is on time but slow); prints ``done K`` after each.
 """
 
 from __future__ import annotations
@@ -26,23 +27,25 @@ def main(domain: int) -> None:
     wait_matched(writer, 5.0)
     print("ready", flush=True)
     for line in sys.stdin:
-        what, arg = line.split()
+        what, *args = line.split()
         k, kept = 0, take_valid(reader, 200)
         if what == "old":
             time.sleep(0.3)
-            for m in kept[:int(arg)]:
+            for m in kept[:int(args[0])]:
                 writer.write(m)
                 k += 1
                 time.sleep(0.005)
-        elif what == "stall":
+        elif what in ("stall", "slow"):
+            hz, seconds = (200.0, float(args[0])) if what == "stall" else map(float, args)
+            pace = 0.1 if what == "stall" else 1.0
             last = kept[-1]
             t0, stamp0 = time.monotonic(), stamp_seconds(last)
-            while time.monotonic() - t0 < float(arg):
-                stamp = stamp0 + 0.1 * (time.monotonic() - t0)
+            while time.monotonic() - t0 < seconds:
+                stamp = stamp0 + pace * (time.monotonic() - t0)
                 last.stamp = M.TimeSpec_(sec=int(stamp), nanosec=int((stamp % 1.0) * 1e9))
                 writer.write(last)
                 k += 1
-                time.sleep(0.005)
+                time.sleep(1.0 / hz)
         print(f"done {k}", flush=True)
 
 

@@ -279,6 +279,43 @@ def test_out_of_order_and_late_state_is_ignored_and_late_state_trips_the_watchdo
     robot.clear_fault()
 
 
+def test_a_slow_state_stream_stops_the_robot_and_says_the_rate(bridge, robot):
+    """The bridge freezes while a link that is on time but slow keeps the state fresh (the injector
+    republishes its newest message at 20 Hz, stamps advancing with the time): never 0.5 s without state,
+    so no "state lost", but the fresh rate stays below min_state_hz (50 Hz) and the watchdog stops."""
+    from quadrupedgpt.robot.go2_dds import sport_api as api
+
+    robot.clear_fault()
+    assert state_where(robot, lambda s: True, 5.0) is not None and robot.check_watchdog()
+    healthy = robot.stats()
+    robot.motion("StandUp")                        # a command, so that the stop sequence runs again
+    inj = subprocess.Popen([sys.executable, os.path.join(os.path.dirname(__file__), "sportstate_injector.py"),
+                            str(DOMAIN)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        assert inj.stdout.readline().strip() == "ready"
+        time.sleep(0.5)                            # it has the bridge's newest message
+        inj.stdin.write("slow 20 3.0\n")
+        inj.stdin.flush()
+        time.sleep(0.3)                            # older than the bridge's while it runs: out of order
+        os.kill(bridge.pid, signal.SIGSTOP)
+        try:
+            t0 = time.monotonic()
+            assert wait_for(lambda: robot.fault is not None, 5.0)
+            fired_s, slow = time.monotonic() - t0, robot.stats()
+        finally:
+            os.kill(bridge.pid, signal.SIGCONT)
+        assert inj.stdout.readline().startswith("done")
+    finally:
+        inj.stdin.close()
+        inj.wait(timeout=10)
+    assert robot.fault.startswith("state rate low") and "below min_state_hz 50 Hz" in robot.fault, robot.fault
+    assert robot.stop_reason == robot.fault and slow["state_hz"] < 50 < healthy["state_hz"], (healthy, slow)
+    assert 0.4 < fired_s < 3.0, fired_s             # ~0.2 s for the window to drain, then 0.5 s low
+    print(f"healthy {healthy}; slow {slow}; stopped after {fired_s:.2f} s: {robot.fault}")
+    assert state_where(robot, lambda s: s.mode == api.MODE_DAMPING, 15.0) is not None
+    robot.clear_fault()
+
+
 def test_ctrl_c_mid_walk_lies_the_robot_down_and_says_why(node, bridge):
     from quadrupedgpt.robot.go2_real import Go2RealConfig, RealGo2
 
