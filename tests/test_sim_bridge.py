@@ -4,6 +4,7 @@ the bridge's messages; nothing is faked."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -237,6 +238,39 @@ def lay_down_safely(rows: np.ndarray) -> str:
             f"{lying.sum()} lie-down messages before Damp")
 
 
+@contextlib.contextmanager
+def injector():
+    """tests/sportstate_injector.py in its own process, ready; yields ``send(line)``."""
+    inj = subprocess.Popen([sys.executable, os.path.join(os.path.dirname(__file__), "sportstate_injector.py"),
+                            str(DOMAIN)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+
+    def send(line: str) -> str:
+        inj.stdin.write(line + "\n")
+        inj.stdin.flush()
+        return line
+
+    try:
+        assert inj.stdout.readline().strip() == "ready"
+        send.answer = inj.stdout.readline
+        yield send
+    finally:
+        inj.stdin.close()
+        inj.wait(timeout=10)
+
+
+def frozen_until_fault(bridge, robot, then=lambda: None, timeout_s: float = 5.0) -> tuple[float, dict]:
+    """Freeze the bridge (SIGSTOP), call ``then``, wait for the robot's fault, let the bridge run again;
+    the seconds from freezing to the fault and ``robot.stats()`` at the fault."""
+    os.kill(bridge.pid, signal.SIGSTOP)
+    try:
+        t0 = time.monotonic()
+        then()
+        assert wait_for(lambda: robot.fault is not None, timeout_s)
+        return time.monotonic() - t0, robot.stats()
+    finally:
+        os.kill(bridge.pid, signal.SIGCONT)
+
+
 def test_out_of_order_and_late_state_is_ignored_and_late_state_trips_the_watchdog(bridge, robot):
     """Old messages injected on rt/sportmodestate beside the bridge's (tests/sportstate_injector.py, its
     own process) are ignored and counted; then the bridge freezes and a stalling link delivers its state
@@ -246,31 +280,16 @@ def test_out_of_order_and_late_state_is_ignored_and_late_state_trips_the_watchdo
 
     robot.clear_fault()
     assert state_where(robot, lambda s: True, 5.0) is not None and robot.check_watchdog()
-    inj = subprocess.Popen([sys.executable, os.path.join(os.path.dirname(__file__), "sportstate_injector.py"),
-                            str(DOMAIN)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
-    try:
-        assert inj.stdout.readline().strip() == "ready"
+    with injector() as send:
         time.sleep(1.0)                                  # it keeps the last 200 messages (1 s)
         before = dict(robot.monitor.counts)
-        inj.stdin.write("old 40\n")
-        inj.stdin.flush()
-        assert inj.stdout.readline().startswith("done 40")
+        send("old 40")
+        assert send.answer().startswith("done 40")
         assert wait_for(lambda: robot.monitor.counts["out_of_order"] - before["out_of_order"] >= 40, 3.0)
         assert robot.check_watchdog() and robot.fault is None
         late0 = robot.monitor.counts["late"]
-        os.kill(bridge.pid, signal.SIGSTOP)
-        try:
-            t0 = time.monotonic()
-            inj.stdin.write("stall 3.0\n")
-            inj.stdin.flush()
-            assert wait_for(lambda: robot.fault is not None, 5.0)
-            fired_s = time.monotonic() - t0
-        finally:
-            os.kill(bridge.pid, signal.SIGCONT)
-        assert inj.stdout.readline().startswith("done")
-    finally:
-        inj.stdin.close()
-        inj.wait(timeout=10)
+        fired_s, _ = frozen_until_fault(bridge, robot, lambda: send("stall 3.0"))
+        assert send.answer().startswith("done")
     late = robot.monitor.counts["late"] - late0
     assert "late" in robot.fault and late > 10, (robot.fault, late)
     assert 0.8 < fired_s < 2.5, fired_s              # ~0.55 s accepted, then 0.5 s of late messages
@@ -289,25 +308,12 @@ def test_a_slow_state_stream_stops_the_robot_and_says_the_rate(bridge, robot):
     assert state_where(robot, lambda s: True, 5.0) is not None and robot.check_watchdog()
     healthy = robot.stats()
     robot.motion("StandUp")                        # a command, so that the stop sequence runs again
-    inj = subprocess.Popen([sys.executable, os.path.join(os.path.dirname(__file__), "sportstate_injector.py"),
-                            str(DOMAIN)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
-    try:
-        assert inj.stdout.readline().strip() == "ready"
+    with injector() as send:
         time.sleep(0.5)                            # it has the bridge's newest message
-        inj.stdin.write("slow 20 3.0\n")
-        inj.stdin.flush()
+        send("slow 20 3.0")
         time.sleep(0.3)                            # older than the bridge's while it runs: out of order
-        os.kill(bridge.pid, signal.SIGSTOP)
-        try:
-            t0 = time.monotonic()
-            assert wait_for(lambda: robot.fault is not None, 5.0)
-            fired_s, slow = time.monotonic() - t0, robot.stats()
-        finally:
-            os.kill(bridge.pid, signal.SIGCONT)
-        assert inj.stdout.readline().startswith("done")
-    finally:
-        inj.stdin.close()
-        inj.wait(timeout=10)
+        fired_s, slow = frozen_until_fault(bridge, robot)
+        assert send.answer().startswith("done")
     assert robot.fault.startswith("state rate low") and "below min_state_hz 50 Hz" in robot.fault, robot.fault
     assert robot.stop_reason == robot.fault and slow["state_hz"] < 50 < healthy["state_hz"], (healthy, slow)
     assert 0.4 < fired_s < 3.0, fired_s             # ~0.2 s for the window to drain, then 0.5 s low
@@ -345,13 +351,7 @@ def test_the_watchdog_stops_a_walk_lies_down_then_damps(node, bridge, robot):
     assert robot.check_watchdog() and robot.fault is None
     assert walk(robot, 0.4), "the bridge did not start walking"
     rec = Recorder(node)
-    os.kill(bridge.pid, signal.SIGSTOP)                    # the simulated robot freezes: no more state
-    t0 = time.monotonic()
-    try:
-        assert wait_for(lambda: robot.fault is not None, 3.0)
-        fired_s = time.monotonic() - t0
-    finally:
-        os.kill(bridge.pid, signal.SIGCONT)
+    fired_s, _ = frozen_until_fault(bridge, robot, timeout_s=3.0)   # the simulated robot freezes: no state
     assert "state lost" in robot.fault and 0.4 < fired_s < 1.5, (robot.fault, fired_s)
     with pytest.raises(RobotError, match="stopped for safety"):
         robot.move((0.3, 0.0, 0.0))
