@@ -2,9 +2,8 @@
 
 :class:`FakeGo2` stands in for the robot's sport service: each call is recorded with the fake time; a
 motion call sets the posture the robot would then report (body height, attitude, feet). ``sleep(dt)``
-advances the fake clock and publishes ``rt/sportmodestate``-shaped messages at ``feed_hz`` along the way
-(at least one per call, the last at its end), unless the feed is cut (``feed_on = False``). Messages use
-Unitree's field names and leg order (FR, FL, RR, RL).
+advances the fake clock and publishes one ``rt/sportmodestate``-shaped message per call, unless the
+feed is cut (``feed_on = False``). Messages use Unitree's field names and leg order (FR, FL, RR, RL).
 """
 
 from __future__ import annotations
@@ -32,7 +31,6 @@ class FakeGo2:
     time_s: float = 100.0
     posture: str = "standing"
     feed_on: bool = True
-    feed_hz: float = 100.0
     calls: list[tuple[str, tuple, float]] = field(default_factory=list)
     robot: object = None            # the RealGo2 whose on_state_msg receives the messages
     return_code: int = 0
@@ -44,15 +42,10 @@ class FakeGo2:
         return self.time_s
 
     def sleep(self, dt: float) -> None:
+        self.time_s += dt
         if self.posture == "hello":
             self.paw_up = True
-        end_s = self.time_s + dt
-        if not (self.feed_on and self.robot is not None):
-            self.time_s = end_s
-            return
-        n = max(1, round(dt * self.feed_hz))
-        for k in range(1, n + 1):
-            self.time_s = end_s if k == n else end_s - dt * (n - k) / n
+        if self.feed_on and self.robot is not None:
             self.robot.on_state_msg(self.message())
 
     def message(self) -> SimpleNamespace:
@@ -64,7 +57,7 @@ class FakeGo2:
         if self.paw_up:
             feet[0, 2] += 0.12
         return SimpleNamespace(
-            stamp=SimpleNamespace(sec=int(self.time_s), nanosec=round((self.time_s % 1.0) * 1e9)), error_code=0, mode=1, progress=0.0,
+            stamp=SimpleNamespace(sec=int(self.time_s), nanosec=0), error_code=0, mode=1, progress=0.0,
             gait_type=0, foot_raise_height=0.08, position=[1.0, 2.0, height], body_height=height,
             velocity=[0.0, 0.0, 0.0], yaw_speed=0.0, range_obstacle=[0.0] * 4, foot_force=[20, 21, 22, 23],
             foot_position_body=feet.ravel().tolist(), foot_speed_body=[0.0] * 12,

@@ -13,18 +13,10 @@ which this project does not drive on hardware.
 
 Safety:
   * velocity commands are clipped to :class:`Go2RealConfig` limits, with a warning;
-  * one stop sequence, :meth:`RealGo2.stop`, for every stop: ``StopMove`` (stop walking), wait
-    ``stop_walk_s``, ``StandDown`` (lie down gently), wait ``lie_down_s``, then ``Damp`` — or, with
-    ``stop_posture="BalanceStand"``, stand and stay standing (no Damp). The waits are timed from the
-    sending of each call, not from the state, which may be gone;
-  * a watchdog (:meth:`RealGo2.check_watchdog`, run by a thread after :meth:`RealGo2.connect`) runs that
-    stop when no fresh state message came for ``state_timeout_s``, or when fresh state keeps coming
-    but its rate (over ``rate_window_s``) has stayed below ``min_state_hz`` for ``low_rate_s``; after
+  * a watchdog (:meth:`RealGo2.check_watchdog`, run by a thread after :meth:`RealGo2.connect`) stops the
+    robot — ``Move(0, 0, 0)`` then ``Damp()`` — when no state message came for ``state_timeout_s``; after
     that every command raises :class:`RobotError` until :meth:`RealGo2.clear_fault`;
-  * :meth:`RealGo2.stats` reports the stream's rates, message age percentiles and ignored counts;
-  * :meth:`RealGo2.close` (and leaving a ``with`` block, including by Ctrl-C) runs the same stop.
-    :attr:`RealGo2.fault` says why a run stopped abnormally, :attr:`RealGo2.stop_reason` why the last
-    stop happened.
+  * :meth:`RealGo2.close` (and leaving a ``with`` block, including by Ctrl-C) stops and damps the robot.
 """
 
 from __future__ import annotations
@@ -37,12 +29,11 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
 
-from quadrupedgpt.errors import ConfigError, RobotError
+from quadrupedgpt.errors import RobotError
 from quadrupedgpt.locomotion.controller import VelocityCommand
 from quadrupedgpt.robot.base import RobotState
 from quadrupedgpt.robot.go2_dds.sport_api import SPORT_STATE_TOPIC
 from quadrupedgpt.robot.sport_state import SportState
-from quadrupedgpt.robot.state_monitor import StateMonitor, stamp_seconds
 
 if TYPE_CHECKING:
     from typing import Self
@@ -50,19 +41,13 @@ if TYPE_CHECKING:
 log = logging.getLogger(__name__)
 MOTIONS = ("StandUp", "StandDown", "Sit", "RiseSit", "Hello", "Stretch", "Damp", "RecoveryStand",
            "BalanceStand", "StopMove")
-#: where the stop sequence leaves the robot: lying (then damped) or standing in balance
-STOP_POSTURES = ("StandDown", "BalanceStand")
 
 
 @dataclass(frozen=True)
 class Go2RealConfig:
     """Connection and safety settings. ``network_interface``: the PC's Ethernet port wired to the robot
     (e.g. ``eth0``, ``lo`` for ``quadrupedgpt sim-bridge`` on this computer; None lets CycloneDDS
-    choose); ``backend``: a key of :data:`BACKENDS`. Velocity limits are deliberately below the Go2's own.
-    The stop sequence (:meth:`RealGo2.stop`): ``StopMove``, ``stop_walk_s``, ``stop_posture`` (one of
-    :data:`STOP_POSTURES`), ``lie_down_s``, then ``Damp`` when the posture is ``StandDown``. The rate
-    check: fresh ``rt/sportmodestate`` messages per second over the last ``rate_window_s``, below
-    ``min_state_hz`` (0: off; well below the robot's and the bridge's 200+ Hz) for ``low_rate_s``."""
+    choose); ``backend``: a key of :data:`BACKENDS`. Velocity limits are deliberately below the Go2's own."""
 
     network_interface: str | None = None
     domain_id: int = 0
@@ -74,26 +59,6 @@ class Go2RealConfig:
     first_state_timeout_s: float = 3.0
     rpc_timeout_s: float = 10.0
     watchdog_period_s: float = 0.05
-    stop_walk_s: float = 1.0
-    stop_posture: str = "StandDown"
-    lie_down_s: float = 3.0
-    min_state_hz: float = 50.0
-    low_rate_s: float = 0.5
-    rate_window_s: float = 0.25
-
-    def __post_init__(self) -> None:
-        if self.stop_posture not in STOP_POSTURES:
-            raise ConfigError(f"stop_posture {self.stop_posture!r} is not allowed; allowed: {', '.join(STOP_POSTURES)}")
-        for name in ("stop_walk_s", "lie_down_s"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and 0.0 <= value <= 30.0):
-                raise ConfigError(f"{name} must be within [0, 30] s, got {value}")
-        for name in ("low_rate_s", "rate_window_s"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and 0.0 < value <= 10.0):
-                raise ConfigError(f"{name} must be within (0, 10] s, got {value}")
-        if not (math.isfinite(self.min_state_hz) and self.min_state_hz >= 0.0):
-            raise ConfigError(f"min_state_hz must be >= 0 Hz (0 turns the rate check off), got {self.min_state_hz}")
 
 
 class SportClientLike(Protocol):
@@ -109,16 +74,12 @@ class RealGo2:
     """A Go2 in sport mode. Build with :meth:`connect`, or directly from a client (tests use a fake)."""
 
     def __init__(self, client: SportClientLike, config: Go2RealConfig = Go2RealConfig(),
-                 clock: Callable[[], float] = time.monotonic, sleep: Callable[[float], None] = time.sleep):
-        self.client, self.config, self.clock, self.sleep = client, config, clock, sleep
+                 clock: Callable[[], float] = time.monotonic):
+        self.client, self.config, self.clock = client, config, clock
         self.t0_s = clock()
         self._lock = threading.Lock()
-        self._stop_lock = threading.Lock()
         self._latest: SportState | None = None
-        self.monitor = StateMonitor(max_age_s=config.state_timeout_s, rate_window_s=config.rate_window_s)
         self.fault: str | None = None
-        self.stop_reason: str | None = None
-        self._stopped = False
         self.clip_count = 0
         self._stop_event = threading.Event()
         self._thread: threading.Thread | None = None
@@ -139,12 +100,10 @@ class RealGo2:
 
     # -- state -----------------------------------------------------------------------------------
     def on_state_msg(self, msg: Any) -> None:
-        """Subscriber callback (DDS thread): store the newest state unless it is out of order or late
-        by its stamp (:class:`~quadrupedgpt.robot.state_monitor.StateMonitor`; ignored and counted)."""
+        """Subscriber callback (DDS thread): store the newest state."""
         state = SportState.from_msg(msg, self.clock())
         with self._lock:
-            if self.monitor.check(stamp_seconds(msg), state.received_s) is None:
-                self._latest = state
+            self._latest = state
 
     def wait_for_state(self, timeout_s: float, sleep: Callable[[float], None] = time.sleep) -> SportState:
         end = self.clock() + timeout_s
@@ -170,12 +129,6 @@ class RealGo2:
         """The newest state as a :class:`RobotState` (time since this object was made)."""
         return self.sport_state().to_robot_state(self.clock() - self.t0_s)
 
-    def stats(self) -> dict[str, float | int | None]:
-        """The state stream so far (:meth:`StateMonitor.stats`): message counts, ``state_hz`` (fresh) and
-        ``received_hz`` over the last ``rate_window_s``, ``age_p50_ms``/``p95``/``p99``/``max``."""
-        with self._lock:
-            return self.monitor.stats(self.clock())
-
     @property
     def time_s(self) -> float:
         return self.clock() - self.t0_s
@@ -193,9 +146,8 @@ class RealGo2:
             raise RobotError(f"velocity command must be finite, got {(vx, vy, wz)}")
         try:
             self._ready()
-        except RobotError as err:
-            if self._trip(f"a move was asked without fresh state ({err})"):
-                self.stop(self.fault)
+        except RobotError:
+            self.stop("a move was asked without fresh state")
             raise
         c = self.config
         sent = [max(-lim, min(lim, float(v))) for v, lim in ((vx, c.max_vx_mps), (vy, c.max_vy_mps),
@@ -204,7 +156,6 @@ class RealGo2:
             self.clip_count += 1
             log.warning("velocity (%.2f, %.2f, %.2f) clipped to (%.2f, %.2f, %.2f) (limits %.2f, %.2f, %.2f)",
                         vx, vy, wz, *sent, c.max_vx_mps, c.max_vy_mps, c.max_wz_rps)
-        self._stopped = False
         self._check(self.client.Move(*sent), "Move")
         return VelocityCommand(*sent)
 
@@ -214,13 +165,11 @@ class RealGo2:
             raise RobotError(f"unknown sport motion {name!r}; allowed: {', '.join(MOTIONS)}")
         if name != "Damp":
             self._ready()
-        self._stopped = name == "Damp"
         self._check(getattr(self.client, name)(), name)
 
     def euler(self, roll: float, pitch: float, yaw: float) -> None:
         """Body attitude in balance stand (rad), the sport client's ``Euler``."""
         self._ready()
-        self._stopped = False
         self._check(self.client.Euler(float(roll), float(pitch), float(yaw)), "Euler")
 
     @staticmethod
@@ -230,77 +179,28 @@ class RealGo2:
 
     # -- safety ----------------------------------------------------------------------------------
     def stop(self, reason: str) -> None:
-        """The one stop sequence: ``StopMove``, wait ``stop_walk_s``, ``stop_posture`` (``StandDown``: lie
-        down gently), wait ``lie_down_s``, then ``Damp`` (after ``StandDown`` only). Each wait counts from
-        the sending of its call (a call that waits for an answer the robot never sends uses up its wait).
-        Runs once until a new command is sent (a second stop, e.g. ``close`` after the watchdog, does
-        nothing). Never raises, but a Ctrl-C during the waits damps at once and is raised again."""
-        with self._stop_lock:
-            if self._stopped:
-                log.info("not stopping again for %r: already stopped (%s)", reason, self.stop_reason)
-                return
-            c = self.config
-            log.error("stopping the Go2: %s", reason)
-            self.stop_reason = reason
-            steps = [("StopMove", c.stop_walk_s), (c.stop_posture, c.lie_down_s)]
-            if c.stop_posture == "StandDown":
-                steps.append(("Damp", 0.0))
+        """Zero velocity, then Damp (the motors go soft: the robot lies down). Never raises."""
+        log.error("stopping the Go2: %s", reason)
+        for call in (lambda: self.client.Move(0.0, 0.0, 0.0), self.client.Damp):
             try:
-                for name, wait_s in steps:
-                    sent_s = self.clock()
-                    self._stop_call(name)
-                    while (left := sent_s + wait_s - self.clock()) > 0:
-                        self.sleep(min(left, 0.05))
-            except KeyboardInterrupt:
-                log.error("interrupted during the stop: damping now")
-                self._stop_call("Damp")
-                raise
-            finally:
-                self._stopped = True
-
-    def _stop_call(self, name: str) -> None:
-        try:
-            code = getattr(self.client, name)()
-        except Exception as err:  # noqa: BLE001 - the stop must go on even if one call fails
-            log.error("stop call %s failed: %s", name, err)
-            return
-        if code not in (0, None):
-            log.error("stop call %s returned error code %s", name, code)
-
-    def _trip(self, fault: str) -> bool:
-        """Record ``fault`` unless one is recorded already; True when this call recorded it."""
-        with self._lock:
-            if self.fault is not None:
-                return False
-            self.fault = fault
-            return True
+                call()
+            except Exception as err:  # noqa: BLE001 - the stop must go on even if one call fails
+                log.error("stop call failed: %s", err)
 
     def check_watchdog(self) -> bool:
-        """Run the stop once when the state has gone stale or its rate has stayed too low; True while
-        the robot is healthy."""
+        """Stop and damp once when the state has gone stale; True while the robot is healthy."""
         if self.fault is not None:
             return False
-        c, now = self.config, self.clock()
         with self._lock:
-            state, ignored = self._latest, self.monitor.ignored()
-            low_s = self.monitor.low_rate_s(now, c.min_state_hz)
-            hz = self.monitor.rate_hz(now)
-        age = math.inf if state is None else now - state.received_s
-        if age > c.state_timeout_s:
-            fault = f"state lost: no fresh {SPORT_STATE_TOPIC} message for {age:.2f} s ({ignored})"
-        elif low_s >= c.low_rate_s:
-            fault = (f"state rate low: {hz:.1f} Hz of fresh {SPORT_STATE_TOPIC} over the last {c.rate_window_s:g} s, "
-                     f"below min_state_hz {c.min_state_hz:g} Hz for {low_s:.2f} s ({ignored})")
-        else:
-            return True
-        if self._trip(fault):
-            self.stop(fault)
-        return False
+            state = self._latest
+        age = math.inf if state is None else self.clock() - state.received_s
+        if age > self.config.state_timeout_s:
+            self.fault = f"state lost: no {SPORT_STATE_TOPIC} message for {age:.2f} s"
+            self.stop(self.fault)
+            return False
+        return True
 
     def clear_fault(self) -> None:
-        """Allow commands again (a rate that is still low trips again after ``low_rate_s`` more)."""
-        with self._lock:
-            self.monitor.reset_low_rate()
         self.fault = None
 
     def start_watchdog(self) -> None:
@@ -311,23 +211,18 @@ class RealGo2:
         self._thread = threading.Thread(target=loop, name="go2-watchdog", daemon=True)
         self._thread.start()
 
-    def close(self, reason: str = "closing the connection") -> None:
-        """Stop the watchdog, then run the stop sequence (nothing when the robot is stopped already)."""
+    def close(self) -> None:
+        """Stop the watchdog, zero the velocity and damp the motors."""
         self._stop_event.set()
-        if self._thread is not None and self._thread is not threading.current_thread():
+        if self._thread is not None:
             self._thread.join(timeout=1.0)
-        self.stop(reason)
+        self.stop("closing the connection")
 
     def __enter__(self) -> Self:
         return self
 
-    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: object) -> None:
-        """Leaving the block stops the robot; an exception (Ctrl-C included) is recorded as the fault."""
-        if exc_type is KeyboardInterrupt:
-            self._trip("interrupted (Ctrl-C)")
-        elif exc is not None:
-            self._trip(f"{exc_type.__name__}: {exc}")
-        self.close(self.fault or "closing the connection")
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
 
 def _dds_link(config: Go2RealConfig) -> tuple[SportClientLike, Callable[[Callable[[Any], None]], Any]]:

@@ -61,13 +61,11 @@ def stamp_lowstate(msg: Any, tick_ms: int) -> Any:
 
 
 def sport_state(state: RobotState, body: BodyMeasure, reading: SensorReading, mode: int, walking: bool,
-                swing_height_m: float, stamp_s: float) -> Any:
-    """One ``SportModeState_`` stamped ``stamp_s`` (s; the bridge's wall clock since it started: like a
-    robot's clock it runs on when the simulation slips); odometry = the base's world pose; feet in the
-    body frame."""
+                swing_height_m: float) -> Any:
+    """One ``SportModeState_``: odometry = the base's world pose; feet in the body frame."""
     msg = M.SportModeState_()
-    sec = int(stamp_s)
-    msg.stamp = M.TimeSpec_(sec=sec, nanosec=min(int((stamp_s - sec) * 1e9), 999_999_999))
+    sec = int(state.time_s)
+    msg.stamp = M.TimeSpec_(sec=sec, nanosec=int((state.time_s - sec) * 1e9))
     fill_imu(msg.imu_state, reading)
     msg.mode, msg.gait_type = mode, api.GAIT_TROT if walking else api.GAIT_IDLE
     msg.foot_raise_height = swing_height_m if walking else 0.0

@@ -181,7 +181,7 @@ class SimBridge:
     def _publish_sport(self) -> None:
         state = self.sim.state()
         msg = fill.sport_state(state, self.runner.measure(), self._reading, self.mode, self.task[0] == "walk",
-                               self.params.swing_height_m, time.monotonic() - self._start)
+                               self.params.swing_height_m)
         self.w_sport.write(msg)
         self.counts["sportstate_sent"] += 1
 

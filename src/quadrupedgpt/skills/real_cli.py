@@ -4,11 +4,8 @@
     python -m quadrupedgpt.skills.real_cli --iface eth0 sit_down stand_up    # asks before moving
 
 Prints the sport-mode state (body height, attitude, measured posture) for ``--seconds``, then runs each
-named skill with :class:`RealSkillRunner` and prints its result as JSON. The robot lies down and is
-damped (:meth:`RealGo2.stop`) on exit, on Ctrl-C and on any error. Last it prints one JSON line
-``{"state_stream": RealGo2.stats(), "fault": ..., "stop_reason": ...}`` (rates, message age percentiles,
-ignored counts; why it stopped), also after an error or Ctrl-C. Exit codes: 0 all skills succeeded, 1 a
-skill failed or a safety stop, 2 no robot/SDK.
+named skill with :class:`RealSkillRunner` and prints its result as JSON. The robot is damped on exit,
+on Ctrl-C and on any error. Exit codes: 0 all skills succeeded, 1 a skill failed, 2 no robot/SDK.
 ``--backend`` picks the link (:data:`~quadrupedgpt.robot.go2_real.BACKENDS`; default ``dds``, no SDK needed).
 """
 
@@ -53,37 +50,27 @@ def main(argv: Sequence[str] | None = None, connect: Callable[[Go2RealConfig], R
     except QuadrupedGPTError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
-    try:
-        with robot:
-            return session(robot, args, ask, sleep)
-    except QuadrupedGPTError as err:               # a safety stop while watching the state
-        print(f"error: {err}", file=sys.stderr)
-        return 1
-    finally:
-        print(json.dumps({"state_stream": robot.stats(), "fault": robot.fault, "stop_reason": robot.stop_reason}))
-
-
-def session(robot: RealGo2, args: argparse.Namespace, ask: Callable[[str], str],
-            sleep: Callable[[float], None]) -> int:
-    """Print the state for ``--seconds``, ask, run the skills; the exit code."""
-    runner = RealSkillRunner(robot, speaker=default_speaker(args.speech_dir), sleep=sleep)
-    for s in runner.watch(args.seconds)[:: max(1, int(0.2 / runner.config.poll_s))]:
-        posture = runner.classify(s)
-        print(f"height {s.body_height_m:.3f} m  rpy {[round(float(v), 3) for v in s.rpy]}  mode {s.mode}  "
-              f"posture {posture.value if posture else '?'}")
-    if args.skills and not args.yes and ask(f"run {' '.join(args.skills)} on the robot? [y/N] ").strip() != "y":
-        print("nothing run")
-        return 0
-    for name in args.skills:
-        try:
-            result = runner.run(name, {"text": args.say} if name == "speaking" else {})
-        except QuadrupedGPTError as err:
-            print(f"error: {name}: {err}", file=sys.stderr)
-            return 1
-        print(json.dumps(result.as_dict()))
-        if not result.ok:
-            return 1
-    return 0
+    failed = False
+    with robot:
+        runner = RealSkillRunner(robot, speaker=default_speaker(args.speech_dir), sleep=sleep)
+        for s in runner.watch(args.seconds)[:: max(1, int(0.2 / runner.config.poll_s))]:
+            posture = runner.classify(s)
+            print(f"height {s.body_height_m:.3f} m  rpy {[round(float(v), 3) for v in s.rpy]}  mode {s.mode}  "
+                  f"posture {posture.value if posture else '?'}")
+        if args.skills and not args.yes and ask(f"run {' '.join(args.skills)} on the robot? [y/N] ").strip() != "y":
+            print("nothing run")
+            return 0
+        for name in args.skills:
+            try:
+                result = runner.run(name, {"text": args.say} if name == "speaking" else {})
+            except QuadrupedGPTError as err:
+                print(f"error: {name}: {err}", file=sys.stderr)
+                return 1
+            print(json.dumps(result.as_dict()))
+            failed |= not result.ok
+            if not result.ok:
+                break
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

@@ -13,8 +13,7 @@ outcome from ``rt/sportmodestate`` (body height, IMU attitude, feet in the body 
 
 The thresholds are first guesses for hardware that was not available here (see docs/real_robot.md);
 they live in :class:`RealSkillConfig`. A safety stop during a skill raises
-:class:`~quadrupedgpt.errors.RobotError` (the robot was stopped: lying down, then damped; nothing more
-should run).
+:class:`~quadrupedgpt.errors.RobotError` (the robot is damped; nothing more should run).
 """
 
 from __future__ import annotations
