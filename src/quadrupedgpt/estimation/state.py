@@ -118,14 +118,7 @@ class StateEstimator:
             self._quat_offset = quat_mul(q_yaw, imu_yaw * [1, -1, -1, -1])
             quat = quat_mul(self._quat_offset, imu)
         self.attitude.reset(quat, bias[None])
-        rate = last.gyro - bias
-        foot_rel, foot_vel, _, jac, joint_bias = self.kin.compute(quat[0], rate, last.q, last.dq)
-        self.odometry.reset(pos[None], foot_rel[None])
-        self._accel_lin = np.zeros((1, 3))
-        self._prev_vel = np.zeros((1, 3))
-        self._time_s = float(last.time_s)
-        self.odometry.contacts(last.foot_force[None], 0.0)
-        return self._state(last, rate, foot_rel, foot_vel, jac, joint_bias)
+        return self._start_odometry(last, last.gyro - bias, pos)
 
     def reanchor(self, reading: SensorReading, feet_z: float) -> RobotState:
         """Restart the leg odometry at rest where the robot stands now: the horizontal position, the
@@ -139,10 +132,16 @@ class StateEstimator:
         if not np.isfinite(feet_z):
             raise RobotError(f"reanchor needs a finite feet height, got {feet_z!r}")
         rate = np.asarray(reading.gyro, dtype=float) - self.attitude.bias[0]
+        return self._start_odometry(reading, rate, self.odometry.base_pos[0].copy(), feet_z)
+
+    def _start_odometry(self, reading: SensorReading, rate: np.ndarray, pos: np.ndarray,
+                        feet_z: float | None = None) -> RobotState:
+        """Start the leg odometry at rest with the base at ``pos`` (with ``feet_z``: its height set so
+        that the feet's mean height is that), at the current attitude; the state at ``reading``."""
         foot_rel, foot_vel, _, jac, joint_bias = self.kin.compute(self.attitude.quat[0], rate, reading.q,
                                                                   reading.dq)
-        pos = self.odometry.base_pos[0].copy()
-        pos[2] = float(feet_z) - float(np.mean(foot_rel[:, 2]))
+        if feet_z is not None:
+            pos[2] = float(feet_z) - float(np.mean(foot_rel[:, 2]))
         self.odometry.reset(pos[None], foot_rel[None])
         self._accel_lin = np.zeros((1, 3))
         self._prev_vel = np.zeros((1, 3))
