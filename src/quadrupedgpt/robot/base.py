@@ -18,6 +18,12 @@ JOINTS_PER_LEG = ("hip", "thigh", "calf")
 JOINT_NAMES = tuple(f"{leg}_{j}" for leg in LEGS for j in JOINTS_PER_LEG)
 
 
+def rpy_of(R: np.ndarray) -> np.ndarray:
+    """Roll, pitch, yaw (ZYX Euler, rad) of a rotation matrix (3, 3); positive pitch is nose down."""
+    return np.array([math.atan2(R[2, 1], R[2, 2]), -math.asin(min(max(R[2, 0], -1.0), 1.0)),
+                     math.atan2(R[1, 0], R[0, 0])])
+
+
 @dataclass(frozen=True)
 class RobotState:
     """A snapshot of everything a controller may read. Arrays are float64 and in SI units.
@@ -58,9 +64,7 @@ class RobotState:
     @cached_property
     def rpy(self) -> np.ndarray:
         """Roll, pitch, yaw (ZYX Euler, rad). Positive pitch is nose down."""
-        R = self.base_rot
-        return np.array([math.atan2(R[2, 1], R[2, 2]), -math.asin(min(max(R[2, 0], -1.0), 1.0)),
-                         math.atan2(R[1, 0], R[0, 0])])
+        return rpy_of(self.base_rot)
 
     @property
     def foot_contact(self) -> np.ndarray:

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from quadrupedgpt.errors import RobotError
-from quadrupedgpt.robot.base import RobotState
+from quadrupedgpt.robot.base import RobotState, rpy_of
 
 UNITREE_TO_OURS = np.array([1, 0, 3, 2])   # our leg i is Unitree's leg UNITREE_TO_OURS[i]
 #: our joint k is Unitree's motor UNITREE_JOINTS[k] (the same swap, per joint; it is its own inverse)
@@ -73,9 +73,7 @@ class SportState:
     @property
     def rpy(self) -> np.ndarray:
         """Roll, pitch, yaw (ZYX, rad; positive pitch is nose down), computed from the quaternion."""
-        R = self.rot
-        return np.array([np.arctan2(R[2, 1], R[2, 2]), -np.arcsin(np.clip(R[2, 0], -1, 1)),
-                         np.arctan2(R[1, 0], R[0, 0])])
+        return rpy_of(self.rot)
 
     def feet_world(self) -> np.ndarray:
         """(4, 3) foot positions in the odometry frame."""

@@ -13,27 +13,20 @@ from typing import Any
 
 import numpy as np
 
-from quadrupedgpt.robot.base import RobotState
+from quadrupedgpt.robot.base import RobotState, rpy_of
 from quadrupedgpt.robot.go2_dds import messages as M
 from quadrupedgpt.robot.go2_dds import sport_api as api
 from quadrupedgpt.robot.go2_dds.crc import lowstate_crc
 from quadrupedgpt.robot.sensors import SensorReading
-from quadrupedgpt.robot.sport_state import UNITREE_JOINTS, UNITREE_TO_OURS
+from quadrupedgpt.robot.sport_state import UNITREE_JOINTS, UNITREE_TO_OURS, quat_to_rot
 from quadrupedgpt.skills.measure import BodyMeasure
-
-
-def _rpy(q: np.ndarray) -> list[float]:
-    w, x, y, z = q
-    return [float(np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))),
-            float(np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))),
-            float(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))]
 
 
 def fill_imu(imu: Any, reading: SensorReading) -> None:
     imu.quaternion = [float(v) for v in reading.imu_quat]
     imu.gyroscope = [float(v) for v in reading.gyro]
     imu.accelerometer = [float(v) for v in reading.accel]
-    imu.rpy = _rpy(reading.imu_quat)
+    imu.rpy = [float(v) for v in rpy_of(quat_to_rot(reading.imu_quat))]
     imu.temperature = 30
 
 
