@@ -123,3 +123,16 @@ def test_a_goal_the_robot_may_stand_on_is_approached_closer_than_furniture():
     m.obstacle_voxels.ravel()[mem.find("bed")[0].cells] = 5      # the bed is furniture: impassable
     nav.set_goal(NavGoal("bed"), start_xy=np.zeros(2))                                  # cells y 2.6..3.6
     assert nav.step(Pose2D(1.0, 2.2, 0.0), {"bed": 1.0}).status is NavStatus.REACHED    # 0.4 m is enough
+
+
+def test_a_bed_the_robot_could_climb_is_reached_from_beside_it_like_furniture():
+    m, mem = _room()                      # the bed's cells passable (a bed the Go2 may climb)
+    nav = Navigator(m, mem)
+    nav.set_goal(NavGoal("bed"), start_xy=np.zeros(2))                                  # cells y 2.6..3.6
+    # 0.4 m before its edge is reached (furniture's radius, not the 0.25 m of clothes on the floor) ...
+    assert nav.step(Pose2D(1.0, 2.2, 0.0), {"bed": 0.0}).status is NavStatus.REACHED
+    # ... and 1.6 m before it is not
+    assert nav.step(Pose2D(1.0, 1.0, 0.0), {"bed": 0.0}).status is NavStatus.TO_GOAL
+    # clothes on the floor are still walked up to: 0.35 m from them is not there yet
+    nav.set_goal(NavGoal("clothes", {"colour": "red"}), start_xy=np.zeros(2))
+    assert nav.step(Pose2D(-1.95, 0.05, 0.0), {}).status is NavStatus.TO_GOAL

@@ -6,7 +6,7 @@ Call :meth:`Navigator.step` after each map update with the robot's pose and the 
 ``waypoint_xy`` (world m) the robot should head for, or a status saying why there is none. A goal is
 reached within ``success_radius_m`` of the goal object's nearest cell (or the goal point); a goal the
 robot may stand on (most of its cells passable: clothes on the floor, a lawn) within
-``walkable_success_radius_m``.
+``walkable_success_radius_m``, unless it stands above the floor (``raised_categories``: a bed).
 """
 
 from __future__ import annotations
@@ -83,6 +83,10 @@ class NavigatorConfig:
     # approached closer, so that drift of the estimated pose does not leave the robot short of it
     walkable_success_radius_m: float = 0.25
     walkable_goal_radius_m: float = 0.15
+    # ... but not one that stands above the floor (a bed: 0.2 m): walked onto only when a task goes
+    # through it, and as a goal reached from beside it like furniture; at 0.25 m from a bed the Go2's
+    # head reached over the mattress and touched it, and its stand_up there counted as a fall
+    raised_categories: frozenset[str] = frozenset({"bed"})
     lookahead_m: float = 0.6        # the next waypoint lies this far along the path
     frontier_min_cells: int = 5
     # frontier cells this close to a reached exploration target are no longer targets; those still
@@ -207,7 +211,8 @@ class Navigator:
         goal_cells, found = self._goal_cells()
         if goal_cells is not None:
             iid, d, goal_xy = self._nearest(xy, found, goal_cells)
-            walkable = self.goal.xy is None and (goal_cells & ~cost_map.impassable).sum() >= 0.5 * goal_cells.sum()
+            walkable = self.goal.xy is None and self.goal.category not in cfg.raised_categories and \
+                (goal_cells & ~cost_map.impassable).sum() >= 0.5 * goal_cells.sum()
             success_m, goal_m = ((cfg.walkable_success_radius_m, cfg.walkable_goal_radius_m) if walkable
                                  else (cfg.success_radius_m, cfg.goal_radius_m))
             if d <= success_m:
