@@ -145,6 +145,8 @@ def finish(session: SimSession, trace: Trace, out: Path, reports: list[AgentRepo
             import imageio.v2 as imageio
 
             session.log_image(f"maps/{path.stem}", imageio.imread(path))
+    if session.recorder is not None:   # the skills' rows come at their ends, often in the last batch
+        session.recorder.flush()
     text = "\n\n".join(r.summary() for r in reports) or "no instruction was carried out"
     if interrupted:
         text += "\n\nthe run was interrupted (Ctrl-C)"

@@ -170,6 +170,12 @@ class RerunRecorder:
             depth = np.nan_to_num(np.asarray(shot.depth, np.float32), nan=0.0)
             rr.log(f"{self._camera_entity}/depth", rr.DepthImage(depth, meter=1.0))
 
+    def flush(self, timeout_s: float = 60.0) -> None:
+        """Write out the rows still batched (up to a second of them) and wait until they are in the file."""
+        recording = self.rr.get_data_recording()
+        if recording is not None:
+            recording.flush(timeout_sec=timeout_s)
+
     # -- events ----------------------------------------------------------------------------------
     def on_event(self, event: dict[str, Any], navigation: Any = None) -> None:
         """A trace event: skills go to the skills timeline; after a navigate_to, its maps and paths."""
