@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from quadrupedgpt.bench import mapping as bench
-from quadrupedgpt.bench.mapping_metrics import cell_centres, covered_cells, hull_cells, score_world
+from quadrupedgpt.bench.mapping_metrics import covered_cells, hull_cells, score_world
 from quadrupedgpt.mapping.geometry import MapGeometry, Pose2D
 from quadrupedgpt.world.build import World
 from quadrupedgpt.world.footprint import Footprint
@@ -22,13 +22,13 @@ GEOM = MapGeometry(40, 0.05, Pose2D(0.0, 0.0, 0.0))   # cells span [-1, 1) m; ce
 
 
 def test_covered_cells_of_aligned_and_shifted_rectangles() -> None:
-    centres = cell_centres(GEOM)
+    centres = GEOM.cell_centres()
     aligned = Footprint.rectangle((0.1, 0.0), 0.4, 0.2, 0.0, 1.0)   # x in [-0.1, 0.3], y in [-0.1, 0.1]
     assert covered_cells(aligned.polygon, GEOM, centres).size == 8 * 4
     shifted = Footprint.rectangle((0.1125, 0.0125), 0.4, 0.2, 0.0, 1.0)   # a quarter cell off: one more row, column
     assert covered_cells(shifted.polygon, GEOM, centres).size == 9 * 5
     turned = MapGeometry(40, 0.05, Pose2D(0.0, 0.0, np.pi / 2))       # the map frame turned by 90 degrees
-    assert covered_cells(aligned.polygon, turned, cell_centres(turned)).size == 8 * 4
+    assert covered_cells(aligned.polygon, turned, turned.cell_centres()).size == 8 * 4
 
 
 def test_hull_cells_fill_a_u_shaped_outline() -> None:
@@ -46,7 +46,7 @@ def test_score_world_counts_exact_split_and_spurious() -> None:
     world = World(WorldSpec("two", objects=(ObjectSpec("box", (0.3, 0.3), size=(0.4, 0.4, 0.4)),
                                             ObjectSpec("box", (-0.5, -0.5), size=(0.3, 0.3, 0.3)))))
     a, b = (u for u, i in world.instances.items() if i.category == "box")
-    centres = cell_centres(GEOM)
+    centres = GEOM.cell_centres()
     gt_a = covered_cells(world.instances[a].footprint.polygon, GEOM, centres)
     gt_b = covered_cells(world.instances[b].footprint.polygon, GEOM, centres)
     inst = lambda i, c, cells: SimpleNamespace(id=i, category=c, cells=np.asarray(cells))

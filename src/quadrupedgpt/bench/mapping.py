@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from quadrupedgpt.bench.mapping_metrics import IGNORED, InstanceScore, cell_centres, score_world
+from quadrupedgpt.bench.mapping_metrics import IGNORED, InstanceScore, score_world
 from quadrupedgpt.bench.mapping_report import TARGETS, check_bad_input, render_markdown, summarise
 from quadrupedgpt.outputs import check_count, check_output_dir, check_output_file, check_seed
 
@@ -71,7 +71,7 @@ def map_world(seed: int, args: argparse.Namespace) -> tuple[list[InstanceScore],
                 pixels[u] = max(pixels.get(u, 0), n)
     seen = {u for u, n in pixels.items() if u in world.instances and n >= args.min_pixels}
     geometry = mapper.map.geometry
-    scores, spurious = score_world(world, geometry, mapper.memory.instances, seen, cell_centres(geometry))
+    scores, spurious = score_world(world, geometry, mapper.memory.instances, seen, geometry.cell_centres())
     unseen = len([u for u, i in world.instances.items() if i.category not in IGNORED and u not in seen])
     return scores, spurious, {**times, "frames": len(poses), "unseen": unseen}
 

@@ -55,13 +55,6 @@ class InstanceScore:
         return {**asdict(self), "exact": self.exact}
 
 
-def cell_centres(geometry: MapGeometry) -> np.ndarray:
-    """(M, M, 2) world xy (m) of every cell centre."""
-    M = geometry.size_cells
-    rr, cc = np.mgrid[0:M, 0:M]
-    return geometry.rc_to_world(np.stack([rr, cc], axis=-1).astype(float))
-
-
 def covered_cells(polygon: np.ndarray, geometry: MapGeometry, centres: np.ndarray) -> np.ndarray:
     """Flat indices of the cells whose open square overlaps the convex ``polygon`` (world xy, m).
 
@@ -110,7 +103,7 @@ def score_world(world: World, geometry: MapGeometry, instances: dict, seen: set[
     """Scores of the ground-truth instances in ``seen`` (uids), and the number of spurious remembered
     instances. ``instances``: the memory's ``{id: Instance}`` (``category``, flat ``cells``)."""
     M = geometry.size_cells
-    centres = cell_centres(geometry) if centres is None else centres
+    centres = geometry.cell_centres() if centres is None else centres
     gts = {u: world.instances[u] for u in sorted(seen) if world.instances[u].category not in IGNORED}
     gt_flat = {u: covered_cells(inst.footprint.polygon, geometry, centres) for u, inst in gts.items()}
     assigned: dict[int, list] = {u: [] for u in gts}

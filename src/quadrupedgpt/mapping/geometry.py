@@ -91,6 +91,11 @@ class MapGeometry:
         mxy = np.stack([(rc[..., 1] - k), (rc[..., 0] - k)], axis=-1) * self.cell_size_m
         return self.map_to_world(mxy)
 
+    def cell_centres(self) -> np.ndarray:
+        """(M, M, 2) world xy (m) of every cell's centre, indexed (row, col)."""
+        rr, cc = np.mgrid[0:self.size_cells, 0:self.size_cells]
+        return self.rc_to_world(np.stack([rr, cc], axis=-1).astype(float))
+
     def world_to_cell(self, xy: np.ndarray) -> np.ndarray:
         """World ``(..., 2)`` -> integer cell indices ``(..., 2)`` as (row, col); may lie outside."""
         return np.floor(self.world_to_rc(xy) + 0.5).astype(np.int64)

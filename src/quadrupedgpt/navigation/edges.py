@@ -64,8 +64,6 @@ class EdgeMarginMap:
 def outside_area(geometry: MapGeometry, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """(M, M) bool: the cells of a map of ``geometry`` whose centres lie outside the world rectangle
     ``lo``..``hi`` (m)."""
-    n = geometry.size_cells
-    rr, cc = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
-    xy = geometry.rc_to_world(np.stack([rr, cc], axis=-1).astype(float))
+    xy = geometry.cell_centres()
     inside = np.all((xy >= np.asarray(lo, float)) & (xy <= np.asarray(hi, float)), axis=-1)
     return ~inside
